@@ -1,0 +1,27 @@
+"""Shared pytest configuration.
+
+Tests import the *installed* package (``--import-mode=importlib``); developers working from the
+source tree set ``PYTHONPATH=.`` after building the extensions in place
+(``cmake -S . -B build/dev -G Ninja && cmake --build build/dev``).
+"""
+
+import os
+
+import numpy as np
+import pytest
+
+# Keep hypothesis runs bounded and reproducible in CI.
+try:
+    from hypothesis import settings
+
+    settings.register_profile("ci", max_examples=50, deadline=None, derandomize=True)
+    settings.register_profile("dev", max_examples=50, deadline=None)
+    settings.load_profile("ci" if os.environ.get("CI") else "dev")
+except ImportError:  # pragma: no cover - hypothesis is a test dependency
+    pass
+
+
+@pytest.fixture
+def rng():
+    """A seeded generator: random test points are reproducible."""
+    return np.random.default_rng(20261213)
