@@ -1,0 +1,318 @@
+"""The compiled fast path on the truss models: generated C++ vs Python, fast vs reference.
+
+Fast and reference paths are independent implementations of the same experiment (C++ DOP853 +
+dense-output root finding vs SciPy ``solve_ivp`` + events + Brent on its ``OdeSolution``), from
+the same generated equations. Their difference is compared with the integration tolerance
+through the tolerance-normalised error ``|fast - ref| / (atol + rtol |ref|)``.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+import numpy as np
+import pytest
+
+oc = pytest.importorskip("truss._odecore")
+from truss import ParameterError  # noqa: E402
+from truss.dynamics import _setup, critical_rate, simulate  # noqa: E402
+from truss.dynamics._fast import available_models, integrate_fast, integrate_fast_batch  # noqa: E402
+
+pytestmark = pytest.mark.skipif(
+    "linear" not in oc.models(), reason="generated headers not compiled into truss._odecore"
+)
+
+
+def _gen(model):
+    return importlib.import_module(f"truss._generated.{model}")
+
+
+@pytest.mark.parametrize("model", ["linear", "quartic", "exact"])
+def test_compiled_rhs_equals_generated_python_rhs(model, rng):
+    # Same symbolic equations printed to C++ and to Python: equal to round-off (1e-13 relative
+    # to the largest term; the two printers order operations differently).
+    if model not in available_models():
+        pytest.skip(f"{model} not compiled in")
+    mod = _gen(model)
+    for _ in range(20):
+        if model == "exact":
+            alpha = rng.uniform(0.01, 0.3)
+            p = np.array([rng.uniform(0.2, 0.4), rng.uniform(-0.3, 0.3), alpha, 0.11, 0.655])
+            z = np.array([rng.uniform(-1.5, 1.5), rng.uniform(-0.5, 0.5), *rng.normal(size=2)])
+            y = np.asarray(mod.from_reduced(z, *p), dtype=float)
+        else:
+            p = np.array(
+                [
+                    rng.uniform(0.0, 0.5),
+                    rng.uniform(-0.3, 0.3),
+                    rng.uniform(0.05, 0.2),
+                    rng.uniform(0.4, 1.0),
+                ]
+            )
+            y = rng.normal(size=4)
+        t = rng.uniform(0, 10)
+        got = oc._rhs(model, t, y, p)[0]
+        want = np.asarray(mod.rhs(t, y, *p), dtype=float)
+        scale = np.abs(want).max() + 1e-300
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-13 * scale)
+
+
+def test_compiled_exact_observables_equal_generated_to_reduced(rng):
+    # The C++ conversion (masses' coordinates -> psi_S, psi_A and rates) mirrors the generated
+    # truss._generated.exact.to_reduced; the psi components do not depend on mu.
+    if "exact" not in available_models():
+        pytest.skip("exact not compiled in")
+    mod = _gen("exact")
+    for _ in range(20):
+        alpha = rng.uniform(0.01, 0.3)
+        p = np.array([rng.uniform(0.2, 0.4), rng.uniform(-0.3, 0.3), alpha, 0.11, 0.655])
+        z = np.array([rng.uniform(-1.5, 1.5), rng.uniform(-0.5, 0.5), *rng.normal(size=2)])
+        y = np.asarray(mod.from_reduced(z, *p), dtype=float)
+        got = np.array(oc._observe("exact", y, p))
+        want = np.asarray(mod.to_reduced(y, *p), dtype=float)[:4]
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-13)
+
+
+# Hard cases of issue 3: rates 0.005 .. 5 per t_osc, delta alpha 1e-9 .. 0.3, gamma 0 .. 100
+# (and the critical rate +-1e-6 below); both paths at rtol 1e-10, atol 1e-13.
+RTOL, ATOL = 1e-10, 1e-13
+GRID = [
+    dict(rate=r, dalpha=d, gamma=g)
+    for r in (0.05, 0.5, 5.0)
+    for d in (1e-9, 1e-3, 0.3)
+    for g in (0.0, 1.0, 100.0)
+] + [
+    dict(rate=0.005, dalpha=1e-3, gamma=1.0),
+    dict(rate=0.05, dalpha=1e-3, gamma=1.0, model="quartic"),
+    dict(rate=0.5, dalpha=0.3, gamma=1.0, model="quartic"),
+    dict(rate=0.1, dalpha=1e-3, gamma=10.0, protocol="slow-manifold"),
+    dict(rate=0.1, dalpha=1e-3, gamma=10.0, protocol="ramp"),
+    dict(rate=0.1, dalpha=1e-3, gamma=10.0, window="to-snap"),
+]
+
+
+def _both(case, **extra):
+    case = dict(case)
+    gamma = case.pop("gamma")
+    kw = dict(psi_a0=gamma * abs(case["dalpha"]), phase=0.9, rtol=RTOL, atol=ATOL, **extra)
+    kw.update(case)
+    return simulate(method="reference", **kw), simulate(method="fast", **kw)
+
+
+def _normalised(a, b, scale):
+    # Global-error budget: the local error per step is controlled to 1 (in units of
+    # atol + rtol|y|) and accumulates over the O(10..1000) steps, amplified by the snap's
+    # instability; the two paths also take different steps after the snap (the reference path
+    # restarts there). Measured maxima on this grid: 2.1 for max|psi_A|, 4e-5 for t_snap; the
+    # bound 50 leaves room for other platforms' round-off and still rejects any real
+    # discrepancy (a wrong protocol, window or root gives >= 1e4).
+    return abs(a - b) / (ATOL + RTOL * abs(scale))
+
+
+@pytest.mark.parametrize("case", GRID, ids=lambda c: ",".join(f"{k}={v}" for k, v in c.items()))
+def test_fast_agrees_with_reference_on_hard_cases(case):
+    ref, fast = _both(case)
+    assert _normalised(fast.max_abs_psi_a, ref.max_abs_psi_a, ref.max_abs_psi_a) < 50
+    assert _normalised(fast.t_snap_natural, ref.t_snap_natural, ref.t_snap_natural) < 50
+    assert _normalised(fast.mu_snap, ref.mu_snap, 1.0) < 50
+    if ref.t_max > 0:
+        # The location of a maximum is only determined to sqrt of the value's error.
+        assert abs(fast.t_max - ref.t_max) < 1e-4 * max(1.0, ref.t_max)
+    if fast.amplification is not None:
+        assert fast.amplification == fast.max_abs_psi_a / fast.psi_a0
+
+
+@pytest.fixture(scope="module")
+def rate_c():
+    return critical_rate()  # the default protocol and mu0 = 0.35, rate per t_osc
+
+
+@pytest.mark.parametrize("rel", [-1e-6, 1e-6])
+def test_fast_agrees_with_reference_near_critical_rate(rate_c, rel):
+    case = dict(rate=rate_c.rate * (1 + rel), dalpha=1e-3, gamma=1.0, protocol=rate_c.protocol)
+    ref, fast = _both(case)
+    assert _normalised(fast.max_abs_psi_a, ref.max_abs_psi_a, ref.max_abs_psi_a) < 50
+
+
+def test_min_f_changes_sign_at_the_critical_rate(rate_c):
+    # Independent check of the critical rate: the compiled path's own min of
+    # f = b1 - b2 mu + b3 psi_S^2 over the trajectory is > 0 just above |mu_dot|_c and < 0 just
+    # below (relative offset 1e-6; d f_min / d rate is O(1), so |f_min| ~ 1e-7 there, far
+    # above the 1e-12 integration error at rtol 1e-12).
+    exp = _setup.make_experiment(rate_c.rate, mu0=rate_c.mu0, protocol=rate_c.protocol)
+    y0 = _setup.initial_state(exp)
+    p = exp.params(exp.mu0)
+    fmins = []
+    for rel in (-1e-6, 1e-6):
+        out = integrate_fast(
+            "linear",
+            y0,
+            p,
+            mu0=exp.mu0,
+            protocol=exp.protocol,
+            rate_natural=exp.rate_natural * (1 + rel),
+            rtol=1e-12,
+            atol=1e-14,
+        )
+        fmins.append(out["f_min"])
+    assert fmins[0] < 0 < fmins[1], fmins
+
+
+def test_perfect_truss_keeps_psi_a_identically_zero():
+    # delta alpha = 0 and psi_a0 = 0: psi_A = 0 is invariant, exactly (the rhs of psi_A is
+    # proportional to psi_A and delta alpha).
+    r = simulate(0.3, dalpha=0.0, psi_a0=0.0, method="fast")
+    assert r.max_abs_psi_a == 0.0
+
+
+def test_sign_of_imperfection_flips_psi_a():
+    # Symmetry psi_A -> -psi_A with delta alpha -> -delta alpha: exact in the equations, and the
+    # integrator takes the same steps (the error norm uses |y|), so bitwise equal magnitudes.
+    exp_p = _setup.make_experiment(0.3, dalpha=1e-2)
+    exp_m = _setup.make_experiment(0.3, dalpha=-1e-2)
+    outs = []
+    for exp in (exp_p, exp_m):
+        outs.append(
+            integrate_fast(
+                "linear",
+                _setup.initial_state(exp),
+                exp.params(exp.mu0),
+                mu0=exp.mu0,
+                rate_natural=exp.rate_natural,
+            )
+        )
+    assert outs[0]["max_abs_psi_a"] == outs[1]["max_abs_psi_a"]
+    assert outs[0]["psi_a_at_max"] == -outs[1]["psi_a_at_max"]
+
+
+def test_batch_equals_serial_exactly_on_the_truss(rng):
+    exp = _setup.make_experiment(0.2, dalpha=1e-3, psi_a0=1e-3)
+    rates = rng.uniform(0.02, 0.3, 40)
+    phases = rng.uniform(0, 2 * np.pi, 40)
+    y0 = _setup.initial_state(exp, rates, phases)
+    p = np.asarray(exp.params(exp.mu0))
+    kw = dict(mu0=exp.mu0, window="through-snap", t_osc=exp.t_osc, rtol=1e-9, atol=1e-12)
+    batch = integrate_fast_batch("linear", y0, p, rate_natural=rates, n_threads=2, **kw)
+    for i in (0, 17, 39):
+        one = integrate_fast("linear", y0[i], p, rate_natural=rates[i], **kw)
+        for key in ("max_abs_psi_a", "t_snap", "t_max", "f_min", "nstep", "nfev"):
+            assert batch[key][i] == one[key], key
+        np.testing.assert_array_equal(batch["y_final"][i], one["y_final"])
+
+
+def test_exact_model_fast_path_matches_solve_ivp_on_generated_rhs():
+    # The exact truss (8 states) through the compiled path vs SciPy DOP853 on the generated
+    # Python rhs, with mu(t) of the rest protocol, on a fixed window [0, 3] (natural time):
+    # the final states agree to the global error of rtol 1e-11 (1e-8 absolute: the masses'
+    # coordinates are O(1) and the velocities O(1/alpha)).
+    from scipy.integrate import solve_ivp
+
+    if "exact" not in available_models():
+        pytest.skip("exact not compiled in")
+    mod = _gen("exact")
+    alpha, mu0, r = 0.05, 0.35, 0.05
+    p = np.array([mu0, 1e-2, alpha, 0.11, 0.655])
+    y0 = np.asarray(mod.from_reduced(np.array([-1.2, 0.01, 0.0, 0.0]), *p), dtype=float)
+    out = integrate_fast(
+        "exact",
+        y0,
+        p,
+        mu0=mu0,
+        rate_natural=r,
+        window=(0.0, 3.0),
+        rtol=1e-11,
+        atol=1e-13,
+        require_snap=False,
+    )
+    sol = solve_ivp(
+        lambda t, y: mod.rhs(t, y, mu0 - r * t, *p[1:]),
+        (0.0, 3.0),
+        y0,
+        method="DOP853",
+        rtol=1e-11,
+        atol=1e-13,
+    )
+    np.testing.assert_allclose(out["y_final"], sol.y[:, -1], rtol=1e-8, atol=1e-8)
+
+
+@pytest.mark.parametrize(
+    ("kw", "match"),
+    [
+        ({"rate_natural": 0.0}, "rate"),
+        ({"rate_natural": -0.1}, "rate"),
+        ({"t_end": 0.0}, "t_end"),
+        ({"rtol": 1.0}, "rtol"),
+        ({"rtol": 0.0}, "rtol"),
+        ({"atol": -1.0}, "atol"),
+        ({"window": (2.0, 1.0)}, "window"),
+        ({"window": "sideways"}, "window"),
+        ({"protocol": "jump"}, "protocol"),
+        ({"protocol": "ramp", "t_ramp": 0.0}, "t_ramp"),
+    ],
+)
+def test_bad_input_raises_parameter_error(kw, match):
+    exp = _setup.make_experiment(0.3)
+    base = dict(mu0=exp.mu0, rate_natural=exp.rate_natural)
+    base.update(kw)
+    with pytest.raises(ParameterError, match=match):
+        integrate_fast("linear", _setup.initial_state(exp), exp.params(exp.mu0), **base)
+
+
+def test_non_finite_state_and_unknown_model_are_errors():
+    exp = _setup.make_experiment(0.3)
+    y0 = np.array(_setup.initial_state(exp), dtype=float)
+    y0[2] = np.inf
+    with pytest.raises(ParameterError, match="finite"):
+        integrate_fast("linear", y0, exp.params(exp.mu0), mu0=0.35, rate_natural=0.03)
+    with pytest.raises(ParameterError, match="model"):
+        integrate_fast("cubic", y0, exp.params(exp.mu0), mu0=0.35, rate_natural=0.03)
+
+
+def test_no_snap_is_an_error_not_a_silent_result():
+    # t_end (natural time) before the snap: an error, not a result with NaN in it.
+    exp = _setup.make_experiment(0.3)
+    y0, p = _setup.initial_state(exp), exp.params(exp.mu0)
+    kw = dict(mu0=0.35, rate_natural=exp.rate_natural, t_end=1.0)
+    with pytest.raises(RuntimeError, match="no snap"):
+        integrate_fast("linear", y0, p, **kw)
+    out = integrate_fast("linear", y0, p, require_snap=False, **kw)
+    assert not out["snapped"] and np.isnan(out["t_snap"]) and out["t_final"] == 1.0
+
+
+def test_through_snap_window_extends_past_t_end():
+    # t_end only bounds the search for the snap: with t_end just after the snap the
+    # through-snap window still ends one t_osc after it, as in the reference path (whose
+    # second segment runs there).
+    exp = _setup.make_experiment(3.0, dalpha=1e-3, psi_a0=1e-3)
+    y0, p = _setup.initial_state(exp), exp.params(exp.mu0)
+    kw = dict(mu0=exp.mu0, rate_natural=exp.rate_natural, t_osc=exp.t_osc)
+    t_snap = integrate_fast("linear", y0, p, **kw)["t_snap"]
+    out = integrate_fast("linear", y0, p, t_end=t_snap + 0.1, **kw)
+    assert out["t_snap"] == t_snap
+    assert out["t_final"] == t_snap + exp.t_osc
+    assert out["window_end"] == out["t_final"]
+
+
+def test_fast_trajectory_matches_reference_dense_output():
+    # The step points returned by the fast path lie on the reference path's dense solution,
+    # within the tolerance-normalised budget of _normalised (per component, scaled by the
+    # component's magnitude over the trajectory).
+    from truss.dynamics._reference import integrate
+
+    exp = _setup.make_experiment(0.1, dalpha=1e-3, psi_a0=1e-3, phase=0.4)
+    y0 = _setup.initial_state(exp)
+    out = integrate_fast(
+        "linear",
+        y0,
+        exp.params(exp.mu0),
+        mu0=exp.mu0,
+        rate_natural=exp.rate_natural,
+        t_osc=exp.t_osc,
+        rtol=RTOL,
+        atol=ATOL,
+    )
+    ref = integrate(exp, y0, rtol=RTOL, atol=ATOL)(out["t"])
+    scale = np.abs(ref).max(axis=1, keepdims=True)
+    err = np.abs(out["y"] - ref) / (ATOL + RTOL * scale)
+    assert out["t"][-1] == out["window_end"]
+    assert err.max() < 50, err.max()

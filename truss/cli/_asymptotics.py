@@ -1,0 +1,152 @@
+"""``vmtruss asymptotics``: the critical parabolic-cylinder equation ψ̃'' = c − τ²ψ̃."""
+
+from __future__ import annotations
+
+from ._args import finite, in_range, int_in_range, positive, print_json
+
+__all__ = ["register"]
+
+
+def register(subparsers) -> None:
+    """Add the ``asymptotics`` sub-command."""
+    p = subparsers.add_parser(
+        "asymptotics",
+        help="closed-form solution of the critical equation psi'' = c - tau^2 psi",
+        description="Solve the critical equation of the truss at the critical unloading rate, "
+        "psi'' = c - tau^2 psi from tau = -tau_i, in closed form (parabolic cylinder functions "
+        "D_{-1/2}((+-1+i) tau), mpmath). psi = phi_da + gamma phi_osc. Times tau are the "
+        "dimensionless time of the critical equation, tau = (t_osc^2 kappa)^(1/4) (t - t*) with "
+        "t in units of t_osc. By default c comes from the truss's critical trajectory "
+        "(truss.dynamics.critical_rate).",
+    )
+    p.add_argument(
+        "--tau-i", type=positive("--tau-i"), required=True, help="start time -tau_i (> 0)"
+    )
+    p.add_argument("--gamma", type=finite("--gamma"), default=0.0, help="gamma = psi_A0/dalpha")
+    p.add_argument(
+        "--c",
+        type=positive("--c"),
+        default=None,
+        help="explicit forcing c (overrides --source)",
+    )
+    p.add_argument(
+        "--source",
+        choices=("truss", "paper"),
+        default="truss",
+        help="where c comes from: the truss's critical trajectory (default) or the paper's "
+        "printed 0.385 (comparison only)",
+    )
+    p.add_argument(
+        "--protocol",
+        choices=("rest", "slow-manifold", "ramp"),
+        default="slow-manifold",
+        help="start protocol of the truss's critical trajectory (default slow-manifold: no "
+        "start-up oscillation)",
+    )
+    p.add_argument("--mu0", type=positive("--mu0"), default=0.35, help="truss initial mu")
+    p.add_argument("--beta", type=positive("--beta"), default=0.110, help="truss beta")
+    p.add_argument("--l0c", type=positive("--l0c"), default=0.655, help="truss L0C")
+    p.add_argument(
+        "--convention",
+        choices=("consistent", "printed", "slow"),
+        default="consistent",
+        help="initial data of phi_da at -tau_i: slope +2c/tau_i^3 (consistent, default), the "
+        "paper's printed -2c/tau_i^3, or the exact slow solution (tau_i -> infinity limit)",
+    )
+    p.add_argument(
+        "--digits",
+        type=int_in_range("--digits", 15, 1000),
+        default=20,
+        help="target decimal digits (>= 15, float64's precision)",
+    )
+    p.add_argument(
+        "--tau-end",
+        type=in_range("--tau-end", -1e3, 1e3),
+        default=5.0,
+        help="end of the time window for the maxima (default 5)",
+    )
+    p.add_argument(
+        "--phase-optimal",
+        action="store_true",
+        help="maximise max psi over tau_i in one phase period [T, sqrt(T^2 + 4 pi)], T = --tau-i",
+    )
+    p.add_argument(
+        "--basis",
+        choices=("d", "real"),
+        default="d",
+        help="homogeneous basis: parabolic cylinder D_{-1/2}((+-1+i) tau) (default, Appendix A) "
+        "or the equivalent, faster real 0F1 basis",
+    )
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_run)
+
+
+def _run(args) -> int:
+    import math
+
+    from asymptotics import CriticalEquation, CriticalSolution, phase_optimal_max, temporal_max
+
+    from ._args import UserError
+
+    if args.c is not None:
+        eq = CriticalEquation(c=args.c, source="explicit")
+    elif args.source == "paper":
+        eq = CriticalEquation.paper()
+    else:
+        try:
+            eq = CriticalEquation.from_truss(
+                beta=args.beta, l0c=args.l0c, protocol=args.protocol, mu0=args.mu0
+            )
+        except RuntimeError as exc:
+            raise UserError(f"{exc} (use --c or --source paper)") from None
+    if not args.tau_end > -args.tau_i:
+        raise UserError(f"--tau-end must be > -tau_i = {-args.tau_i:g} (got {args.tau_end:g})")
+    tau_i = args.tau_i
+    if args.phase_optimal:
+        tau_i, _ = phase_optimal_max(
+            eq.c,
+            args.gamma,
+            args.tau_i,
+            convention=args.convention,
+            digits=args.digits,
+            tau_end=args.tau_end,
+            basis=args.basis,
+        )
+    sol = CriticalSolution(
+        eq.c, tau_i, convention=args.convention, digits=args.digits, basis=args.basis
+    )
+    da = temporal_max(sol, "phi_da", tau_end=args.tau_end)
+    osc = temporal_max(sol, "phi_osc", tau_end=args.tau_end, absolute=True)
+    psi = temporal_max(sol, "psi", gamma=args.gamma, tau_end=args.tau_end)
+    out = {
+        "tau_i": tau_i,
+        "gamma": args.gamma,
+        "c": eq.c,
+        "c_source": eq.source,
+        "convention": args.convention,
+        "digits": args.digits,
+        "tau_end": args.tau_end,
+        "phase_optimal": bool(args.phase_optimal),
+        "basis": args.basis,
+        "argmax_phi_da": da.tau,
+        "max_phi_da": da.value,
+        "argmax_phi_osc": osc.tau,
+        "max_abs_phi_osc": osc.value,
+        "phi_osc_at_argmax": float(sol.phi_osc(osc.tau)),
+        "argmax_psi": psi.tau,
+        "max_psi": psi.value,
+        "max_is_interior": bool(psi.interior),
+    }
+    if eq.kappa is not None:
+        out["kappa"] = eq.kappa
+        out["time_scale"] = eq.time_scale
+        out["time_unit"] = eq.time_unit
+    for k, v in out.items():
+        if isinstance(v, float) and not math.isfinite(v):
+            raise ArithmeticError(f"{k} is not finite")
+    if args.json:
+        print_json(out)
+    else:
+        for k, v in out.items():
+            print(f"{k:>20s}: {v:.12g}" if isinstance(v, float) else f"{k:>20s}: {v}")
+    return 0

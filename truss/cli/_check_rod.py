@@ -1,0 +1,133 @@
+"""``vmtruss check-rod``: the truss-versus-rod check (matched scenarios side by side)."""
+
+from __future__ import annotations
+
+from ._args import UserError, in_range, int_in_range, positive, print_json
+
+__all__ = ["register"]
+
+
+def _rates(text: str):
+    import argparse
+
+    try:
+        vals = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"--rates must be a comma-separated list of numbers > 0 (got {text!r})"
+        ) from None
+    if not vals or any(not (v > 0) or v != v or v == float("inf") for v in vals):
+        raise argparse.ArgumentTypeError(
+            f"--rates must be a comma-separated list of numbers > 0 (got {text!r})"
+        )
+    return tuple(vals)
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "check-rod",
+        help="compare the truss with the discrete-elastic-rod arch in matched scenarios",
+        description="Run matched scenarios (same alpha, dalpha, mu0, rate per t* = per t_osc, "
+        "sudden "
+        "symmetric start from rest, matched precursor amplitude) in the rod and in the truss, and "
+        "print mu_c, mu*, the snap mu, the amplification against the rate (dalpha = 0), the growth "
+        "against the rate (dalpha = 0.001 and 0.1) and theta_max against theta_osc.",
+    )
+    p.add_argument(
+        "--alpha",
+        type=in_range("--alpha", 0, 1.5707963, lo_open=True, hi_open=True),
+        default=0.1,
+        help="rod clamp angle (rad; default 0.1)",
+    )
+    p.add_argument(
+        "--nodes", type=int_in_range("--nodes", 5, 100001), default=61, help="rod nodes (odd; 61)"
+    )
+    p.add_argument(
+        "--dt", type=positive("--dt"), default=0.005, help="rod time step (t*; default 0.005)"
+    )
+    p.add_argument(
+        "--rates",
+        type=_rates,
+        default=(0.05, 0.1, 0.25, 0.5, 1.0),
+        help="comma-separated |dmu/dt| per t* (default 0.05,0.1,0.25,0.5,1)",
+    )
+    p.add_argument(
+        "--n-phase",
+        type=int_in_range("--n-phase", 1, 64),
+        default=6,
+        help="precursor phases for the envelopes (default 6)",
+    )
+    p.add_argument(
+        "--force",
+        type=positive("--force"),
+        default=2.0,
+        help="rod precursor body force (B/L^3) for the amplification (default 2)",
+    )
+    p.add_argument("--model", choices=("linear", "quartic"), default="linear", help="truss model")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_main)
+
+
+def _fmt(v):
+    return "-" if v is None else f"{v:.4g}"
+
+
+def _main(args) -> int:
+    from ..rod import RodSolverError, check
+
+    try:
+        out = check(
+            alpha=args.alpha,
+            n_nodes=args.nodes,
+            dt=args.dt,
+            rates=args.rates,
+            n_phase=args.n_phase,
+            force=args.force,
+            model=args.model,
+        )
+    except RodSolverError as exc:
+        raise UserError(str(exc)) from None
+    if args.json:
+        print_json(out)
+        return 0
+    st = out["statics"]
+    print("statics          mu_c      mu*")
+    for k in ("rod", "truss", "shallow_closed_form"):
+        if k in st:
+            print(f"  {k:14s} {st[k]['mu_c']:.5f}  {st[k]['mu_star']:.5f}")
+    m = out["mapping"]["at_mu0"]
+    print(
+        f"theta_rod ~ c alpha psi_A with c = {_fmt(m['c'])} (at mu0), "
+        f"{_fmt(out['mapping']['at_mu_0.27']['c'])} (at mu = 0.27)"
+    )
+    print("amplification (dalpha = 0)\n  rate    A_rod     A_truss   mu_snap_rod  mu_snap_truss")
+    for r in out["amplification_vs_rate"]:
+        print(
+            f"  {r['rate']:<6g}  {_fmt(r['rod_amplification']):9s} "
+            f"{_fmt(r.get('truss_amplification')):9s} "
+            f"{_fmt(r['rod_mu_snap']):12s} {_fmt(r.get('truss_mu_snap'))}"
+        )
+    for k, rows in out["growth_vs_rate"].items():
+        print(
+            f"growth (dalpha = {k})\n"
+            "  rate    G_rod     G_truss   c*G_truss  mu_snap_rod  mu_snap_truss"
+        )
+        for r in rows:
+            print(
+                f"  {r['rate']:<6g}  {_fmt(r['rod_growth']):9s} {_fmt(r.get('truss_growth')):9s} "
+                f"{_fmt(r.get('truss_growth_mapped')):10s} {_fmt(r['rod_mu_snap']):12s} "
+                f"{_fmt(r.get('truss_mu_snap'))}"
+            )
+    t = out["theta_max_vs_theta_osc"]
+    print(
+        f"theta_max vs theta_osc (dalpha = {t['dalpha']:g}, rate = {t['rate']:g})\n"
+        "  F       theta_osc  gamma     theta_max_rod  theta_max_truss(mapped)"
+    )
+    for r in t["rows"]:
+        print(
+            f"  {r['force']:<6g}  {_fmt(r['rod_theta_osc']):10s} {_fmt(r['rod_gamma']):9s} "
+            f"{_fmt(r['rod_theta_max']):14s} {_fmt(r.get('truss_theta_max_mapped'))}"
+        )
+    if not out["truss_available"]:
+        print("(truss side unavailable: truss.dynamics/truss.statics not importable)")
+    return 0

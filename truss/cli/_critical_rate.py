@@ -1,0 +1,95 @@
+"""``vmtruss critical-rate``: the critical unloading rate of the perfect truss, kappa and c."""
+
+from __future__ import annotations
+
+from ._args import finite, in_range, positive, print_json
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "critical-rate",
+        help="critical unloading rate |mu'|_c where min f just touches zero; kappa and c",
+        description="Find the rate at which the minimum over the symmetric trajectory of "
+        "f = b1 - b2 mu + b3 psi_S^2 just touches zero (root finding, tight tolerances), and "
+        "kappa = f''(t*) and c = a0 t_osc / sqrt(kappa). The rate and kappa are reported in "
+        "--time-unit: 't_osc' (per t_osc and per t_osc^2, the paper's unit, default) or "
+        "'natural' (per natural time t^ = alpha sqrt(k/m) t); both are in the JSON output.",
+    )
+    p.add_argument(
+        "--mu0",
+        type=finite("--mu0"),
+        default=0.35,
+        help="initial end-shortening, > mu_c (default 0.35)",
+    )
+    p.add_argument(
+        "--protocol",
+        choices=("rest", "slow-manifold", "ramp"),
+        default="slow-manifold",
+        help="start protocol (default slow-manifold: no start-up oscillation)",
+    )
+    p.add_argument(
+        "--t-ramp",
+        type=positive("--t-ramp"),
+        default=1.0,
+        help="ramp duration for --protocol ramp, in --time-unit (default 1)",
+    )
+    p.add_argument("--beta", type=positive("--beta"), default=0.110, help="beta (default 0.110)")
+    p.add_argument("--l0c", type=positive("--l0c"), default=0.655, help="L0C (default 0.655)")
+    p.add_argument(
+        "--t-osc",
+        type=positive("--t-osc"),
+        default=9.477,
+        help="the time unit t_osc in natural time units (default 9.477)",
+    )
+    p.add_argument(
+        "--time-unit",
+        choices=("t_osc", "natural"),
+        default="t_osc",
+        help="unit of the reported rate (per t_osc or per natural time), kappa and "
+        "t_star (default t_osc)",
+    )
+    p.add_argument(
+        "--rtol",
+        type=in_range("--rtol", 0, 1e-6, lo_open=True),
+        default=1e-12,
+        help="integrator relative tolerance (default 1e-12)",
+    )
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_main)
+
+
+def _main(args) -> int:
+    from ..dynamics import critical_rate
+
+    cr = critical_rate(
+        mu0=args.mu0,
+        protocol=args.protocol,
+        beta=args.beta,
+        l0c=args.l0c,
+        t_osc=args.t_osc,
+        time_unit=args.time_unit,
+        t_ramp=args.t_ramp,
+        rtol=args.rtol,
+        atol=args.rtol * 1e-2,
+    )
+    out = {k: (float(v) if isinstance(v, float) else v) for k, v in cr.summary().items()}
+    out["rate_unit"] = "per t_osc" if args.time_unit == "t_osc" else "per natural time"
+    if args.json:
+        print_json(out)
+        return 0
+    u = args.time_unit
+    print(f"protocol {cr.protocol}, mu0 = {cr.mu0:g}, t_osc = {cr.t_osc:g} natural time units")
+    print(
+        f"|mu'|_c = {cr.rate:.10g} per {u}  ({cr.rate_natural:.10g} per natural time, "
+        f"{cr.rate_natural * cr.t_osc:.10g} per t_osc)"
+    )
+    print(
+        f"kappa   = f''(t*) = {cr.kappa_t_osc:.8g} per t_osc^2 "
+        f"({cr.kappa_natural:.8g} per natural time^2)"
+    )
+    print(f"c       = a0 t_osc / sqrt(kappa) = {cr.c:.8g}")
+    print(
+        f"t*      = {cr.t_star:.8g} ({u}), mu(t*) = {cr.mu_at_t_star:.8g}, "
+        f"psi_S(t*) = {cr.psi_s_at_t_star:.8g}"
+    )
+    return 0

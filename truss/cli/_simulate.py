@@ -1,0 +1,188 @@
+"""``vmtruss simulate``: one unloading experiment of the truss."""
+
+from __future__ import annotations
+
+from ._args import finite, in_range, nonnegative, positive, print_json
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "simulate",
+        help="integrate one unloading experiment (max |psi_A|, amplification, growth, t_snap)",
+        description="Unload the truss from its inverted state at --mu0 at the rate --rate and "
+        "report the snap instant and max |psi_A| over the window. Rates and times are in units "
+        "of --time-unit: 't_osc' (the paper's time t~ = t^/t_osc, default) or 'natural' "
+        "(t^ = alpha sqrt(k/m) t).",
+    )
+    p.add_argument(
+        "--rate",
+        type=positive("--rate"),
+        required=True,
+        help="unloading rate |dmu/dt| > 0, per --time-unit (per t_osc by default)",
+    )
+    p.add_argument(
+        "--mu0",
+        type=finite("--mu0"),
+        default=0.35,
+        help="initial end-shortening, > mu_c (default 0.35)",
+    )
+    p.add_argument(
+        "--dalpha",
+        type=finite("--dalpha"),
+        default=0.0,
+        help="imperfection dalpha = delta alpha / alpha (default 0)",
+    )
+    p.add_argument(
+        "--psi-a0",
+        type=nonnegative("--psi-a0"),
+        default=None,
+        help="precursor amplitude psi_A^0 >= 0 (default 0; exclusive with --gamma)",
+    )
+    p.add_argument(
+        "--gamma",
+        type=nonnegative("--gamma"),
+        default=None,
+        help="precursor amplitude relative to the imperfection, psi_A^0 = gamma dalpha",
+    )
+    p.add_argument(
+        "--phase",
+        type=finite("--phase"),
+        default=0.0,
+        help="precursor phase in radians (default 0)",
+    )
+    p.add_argument(
+        "--nphase",
+        type=in_range("--nphase", 0, 4096),
+        default=0,
+        help="if > 0: also the phase envelope over this many phases",
+    )
+    p.add_argument(
+        "--protocol",
+        choices=("rest", "slow-manifold", "ramp"),
+        default="rest",
+        help="start protocol (default rest)",
+    )
+    p.add_argument(
+        "--t-ramp",
+        type=positive("--t-ramp"),
+        default=1.0,
+        help="ramp duration for --protocol ramp, in --time-unit (default 1)",
+    )
+    p.add_argument(
+        "--model",
+        choices=("linear", "quartic", "exact"),
+        default="linear",
+        help="model level (default linear: the paper's dyn1B/dyn2B)",
+    )
+    p.add_argument(
+        "--alpha",
+        type=in_range("--alpha", 0, 1, lo_open=True, hi_open=True),
+        default=None,
+        help="clamp angle alpha in radians (exact model only)",
+    )
+    p.add_argument(
+        "--window",
+        choices=("to-snap", "through-snap"),
+        default="through-snap",
+        help="window of max |psi_A| (default through-snap: t_snap + one t_osc)",
+    )
+    p.add_argument("--beta", type=positive("--beta"), default=0.110, help="beta (default 0.110)")
+    p.add_argument("--l0c", type=positive("--l0c"), default=0.655, help="L0C (default 0.655)")
+    p.add_argument(
+        "--t-osc",
+        type=positive("--t-osc"),
+        default=9.477,
+        help="the time unit t_osc in natural time units (default 9.477)",
+    )
+    p.add_argument(
+        "--time-unit",
+        choices=("t_osc", "natural"),
+        default="t_osc",
+        help="unit of --rate, --t-ramp and output times (default t_osc)",
+    )
+    p.add_argument(
+        "--rtol",
+        type=in_range("--rtol", 0, 1e-2, lo_open=True),
+        default=1e-10,
+        help="relative tolerance (default 1e-10)",
+    )
+    p.add_argument(
+        "--atol",
+        type=in_range("--atol", 0, 1e-2, lo_open=True),
+        default=1e-12,
+        help="absolute tolerance (default 1e-12)",
+    )
+    p.add_argument(
+        "--method",
+        choices=("reference", "fast"),
+        default="reference",
+        help="SciPy reference path or the compiled fast path (default reference)",
+    )
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_main)
+
+
+def _main(args) -> int:
+    from ..dynamics import phase_envelope, simulate
+    from ._args import UserError
+
+    if args.psi_a0 is not None and args.gamma is not None:
+        raise UserError("give --psi-a0 or --gamma, not both")
+    psi_a0 = args.psi_a0 or 0.0
+    if args.gamma is not None:
+        if args.dalpha == 0:
+            raise UserError("--gamma needs a nonzero --dalpha (psi_A^0 = gamma * dalpha)")
+        psi_a0 = args.gamma * abs(args.dalpha)
+    kw = dict(
+        mu0=args.mu0,
+        dalpha=args.dalpha,
+        psi_a0=psi_a0,
+        protocol=args.protocol,
+        model=args.model,
+        beta=args.beta,
+        l0c=args.l0c,
+        alpha=args.alpha,
+        t_osc=args.t_osc,
+        time_unit=args.time_unit,
+        window=args.window,
+        t_ramp=args.t_ramp,
+        rtol=args.rtol,
+        atol=args.atol,
+        method=args.method,
+    )
+    res = simulate(args.rate, phase=args.phase, **kw)
+    out = res.summary()
+    out["gamma"] = psi_a0 / args.dalpha if args.dalpha else None
+    if args.nphase:
+        env = phase_envelope(args.rate, nphase=int(args.nphase), **kw)
+        out["phase_envelope"] = {
+            "max_abs_psi_a": env.envelope,
+            "best_phase": env.best_phase,
+            "amplification": env.amplification,
+            "growth": env.growth,
+            "nphase": int(args.nphase),
+        }
+    if args.json:
+        print_json(out)
+        return 0
+    u = args.time_unit
+    print(
+        f"model {res.model}, protocol {res.protocol}, rate {res.rate:g} per {u} "
+        f"({res.rate_natural:.6g} per natural time), mu0 = {res.mu0:g}"
+    )
+    print(f"t_snap      = {res.t_snap:.10g} ({u})   mu_snap = {res.mu_snap:.10g}")
+    print(
+        f"max|psi_A|  = {res.max_abs_psi_a:.10g} at t = {res.t_max:.10g} ({u}), window "
+        f"{res.window_name} [{res.window[0]:g}, {res.window[1]:.6g}]"
+    )
+    if res.amplification is not None:
+        print(f"amplification A = max|psi_A|/psi_A^0 = {res.amplification:.10g}")
+    if res.growth is not None:
+        print(f"growth G = max|psi_A|/dalpha = {res.growth:.10g}")
+    if "phase_envelope" in out:
+        e = out["phase_envelope"]
+        print(
+            f"phase envelope ({e['nphase']} phases): max|psi_A| = {e['max_abs_psi_a']:.10g} "
+            f"at phase {e['best_phase']:.6f} rad"
+        )
+    return 0

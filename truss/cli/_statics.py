@@ -1,0 +1,111 @@
+"""``vmtruss statics``: critical points, branches and small-oscillation periods of the truss."""
+
+from __future__ import annotations
+
+from ._args import finite, positive, print_json
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "statics",
+        help="critical points (mu_c, mu*), imperfect fold and oscillation periods",
+        description="Statics of the truss: the asymmetric instability mu_c and the fold mu* of "
+        "the perfect reduced model (closed forms in a0..a4, b1..b4, checked by pseudo-arclength "
+        "continuation), the fold of the imperfect model for --dalpha, and the small-oscillation "
+        "periods of each mode about each state at --mu. Periods are printed in natural time "
+        "units (t^ = alpha sqrt(k/m) t) and in units of t_osc.",
+    )
+    p.add_argument("--beta", type=positive("--beta"), default=0.110, help="beta (default 0.110)")
+    p.add_argument("--l0c", type=positive("--l0c"), default=0.655, help="L0C (default 0.655)")
+    p.add_argument(
+        "--t-osc",
+        type=positive("--t-osc"),
+        default=9.477,
+        help="the time unit t_osc in natural time units (default 9.477)",
+    )
+    p.add_argument(
+        "--mu",
+        type=finite("--mu"),
+        default=0.25,
+        help="end-shortening at which periods are computed (default 0.25)",
+    )
+    p.add_argument(
+        "--dalpha",
+        type=finite("--dalpha"),
+        default=0.0,
+        help="imperfection dalpha = delta alpha / alpha for the imperfect fold and "
+        "the periods (default 0)",
+    )
+    p.add_argument(
+        "--calibrate",
+        action="store_true",
+        help="also solve for the (beta, L0C) giving mu_c = 1/4 and mu* = 0.247",
+    )
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_main)
+
+
+def _main(args) -> int:
+    from .. import statics
+
+    cp = statics.critical_points(beta=args.beta, l0c=args.l0c)
+    br = statics.branch(0.35, mu_min=0.2, model="quartic", beta=args.beta, l0c=args.l0c)
+    cont = {s.kind: s.mu for s in br.special}
+    periods = statics.oscillation_periods(
+        args.mu, dalpha=args.dalpha, model="quartic", beta=args.beta, l0c=args.l0c, t_osc=args.t_osc
+    )
+    out = {
+        "mu_c": cp.mu_c,
+        "mu_star": cp.mu_star,
+        "t_osc": cp.t_osc,
+        "t_osc_definition": "period of the symmetric mode of the natural state at mu = 1/4, "
+        "natural time units",
+        "t_osc_at_mu_c": cp.t_osc_at_mu_c,
+        "psi_c": cp.psi_c,
+        "psi_star": cp.psi_star,
+        "mu_c_continuation": cont.get("branch-point"),
+        "mu_star_continuation": cont.get("fold"),
+        "beta": args.beta,
+        "l0c": args.l0c,
+        "coefficients": cp.coefficients,
+        "mu": args.mu,
+        "dalpha": args.dalpha,
+        "periods": periods,
+    }
+    if args.dalpha != 0:
+        out["mu_fold_imperfect"] = float(
+            statics.imperfect_fold(args.dalpha, beta=args.beta, l0c=args.l0c)
+        )
+    if args.calibrate:
+        b, lc = statics.calibrate(0.25, 0.247, guess=(args.beta, args.l0c))
+        out["calibrated"] = {"beta": b, "l0c": lc, "mu_c": 0.25, "mu_star": 0.247}
+    if args.json:
+        print_json(out)
+        return 0
+    print(f"beta = {args.beta:g}, L0C = {args.l0c:g}")
+    print(
+        f"mu_c  = {cp.mu_c:.10f}  (psi_c = {cp.psi_c:.8f}; continuation "
+        f"{out['mu_c_continuation']:.10f})"
+    )
+    print(
+        f"mu*   = {cp.mu_star:.10f}  (psi* = {cp.psi_star:.8f}; continuation "
+        f"{out['mu_star_continuation']:.10f})"
+    )
+    print(
+        f"t_osc = {cp.t_osc:.6f} natural time units (symmetric mode, natural state, mu = 1/4;"
+        f" at mu_c: {cp.t_osc_at_mu_c:.6f})"
+    )
+    if "mu_fold_imperfect" in out:
+        print(f"imperfect fold at dalpha = {args.dalpha:g}: mu = {out['mu_fold_imperfect']:.10f}")
+    if "calibrated" in out:
+        print(
+            f"(beta, L0C) for mu_c = 1/4, mu* = 0.247: ({out['calibrated']['beta']:.10f}, "
+            f"{out['calibrated']['l0c']:.10f})"
+        )
+    print(f"small-oscillation periods at mu = {args.mu:g} (quartic model):")
+    print(f"  {'state':9s} {'mode':14s} {'period (natural)':>17s} {'period (t_osc)':>15s}")
+    for r in periods:
+        pn = "unstable" if r["period_natural"] is None else f"{r['period_natural']:.6f}"
+        pt = "" if r["period_t_osc"] is None else f"{r['period_t_osc']:.6f}"
+        print(f"  {r['state']:9s} {r['mode']:14s} {pn:>17s} {pt:>15s}")
+    return 0

@@ -1,0 +1,252 @@
+"""``vmtruss sweep``: a grid of unloading experiments (rate × δα̂ × γ or ψ_A⁰ × phase)."""
+
+from __future__ import annotations
+
+import argparse
+
+from ._args import finite, in_range, int_in_range, positive, print_json
+
+_GRID_HELP = "a list 'a,b,c', a range 'lo:hi:n' or a log range 'lo:hi:n:log'"
+
+
+def _grid(name):
+    def convert(text):
+        from .._validate import ParameterError
+        from ..sweeps._grid import parse_grid
+
+        try:
+            return parse_grid(text, name)
+        except ParameterError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    convert.__name__ = name
+    return convert
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "sweep",
+        help="run a grid of unloading experiments and save it to NetCDF",
+        description="Run the unloading experiment of `vmtruss simulate` on the grid "
+        "--rates x --dalpha x (--gamma | --psi-a0) x phases, on the local cores, and save the "
+        "labelled results (xarray) to --out as NetCDF. Rates and times are in --time-unit: "
+        "'t_osc' (the paper's t~ = t^/t_osc, default) or 'natural' (t^ = alpha sqrt(k/m) t); "
+        f"phases in radians. Grids are {_GRID_HELP}.",
+    )
+    p.add_argument(
+        "--rates",
+        type=_grid("--rates"),
+        required=True,
+        help=f"unloading rates |dmu/dt| > 0 per --time-unit: {_GRID_HELP}",
+    )
+    p.add_argument(
+        "--dalpha",
+        type=_grid("--dalpha"),
+        default=None,
+        help="imperfections dalpha = delta alpha/alpha (default 0.001)",
+    )
+    p.add_argument(
+        "--gamma",
+        type=_grid("--gamma"),
+        default=None,
+        help="gamma = psi_A^0/dalpha >= 0 (default 0; exclusive with --psi-a0)",
+    )
+    p.add_argument(
+        "--psi-a0",
+        type=_grid("--psi-a0"),
+        default=None,
+        help="precursor amplitudes psi_A^0 >= 0 instead of --gamma",
+    )
+    p.add_argument(
+        "--nphase",
+        type=int_in_range("--nphase", 1, 100000),
+        default=1,
+        help="number of equispaced precursor phases in [0, 2 pi) (default 1: phase 0)",
+    )
+    p.add_argument(
+        "--envelope",
+        action="store_true",
+        help="also report/save the phase envelope (max over phases)",
+    )
+    p.add_argument(
+        "--mu0",
+        type=finite("--mu0"),
+        default=0.35,
+        help="initial end-shortening, > mu_c (default 0.35)",
+    )
+    p.add_argument(
+        "--protocol",
+        choices=("rest", "slow-manifold", "ramp"),
+        default="rest",
+        help="start protocol (default rest)",
+    )
+    p.add_argument(
+        "--t-ramp",
+        type=positive("--t-ramp"),
+        default=1.0,
+        help="ramp duration for --protocol ramp, in --time-unit (default 1)",
+    )
+    p.add_argument(
+        "--model",
+        choices=("linear", "quartic", "exact"),
+        default="linear",
+        help="model level (default linear: the paper's dyn1B/dyn2B)",
+    )
+    p.add_argument(
+        "--alpha",
+        type=in_range("--alpha", 0, 1, lo_open=True, hi_open=True),
+        default=None,
+        help="clamp angle alpha in radians (exact model only)",
+    )
+    p.add_argument(
+        "--window",
+        choices=("to-snap", "through-snap"),
+        default="through-snap",
+        help="window of max |psi_A| (default through-snap: t_snap + one t_osc)",
+    )
+    p.add_argument("--beta", type=positive("--beta"), default=0.110, help="beta (default 0.110)")
+    p.add_argument("--l0c", type=positive("--l0c"), default=0.655, help="L0C (default 0.655)")
+    p.add_argument(
+        "--t-osc",
+        type=positive("--t-osc"),
+        default=9.477,
+        help="the time unit t_osc in natural time units (default 9.477)",
+    )
+    p.add_argument(
+        "--time-unit",
+        choices=("t_osc", "natural"),
+        default="t_osc",
+        help="unit of --rates, --t-ramp and output times (default t_osc)",
+    )
+    p.add_argument(
+        "--rtol",
+        type=in_range("--rtol", 1e-15, 1e-2),
+        default=1e-10,
+        help="relative tolerance of DOP853 (default 1e-10)",
+    )
+    p.add_argument(
+        "--atol",
+        type=in_range("--atol", 0, 1e-2, lo_open=True),
+        default=1e-12,
+        help="absolute tolerance (default 1e-12)",
+    )
+    p.add_argument(
+        "--method",
+        choices=("fast", "reference"),
+        default="fast",
+        help="compiled C++ threads (default) or the SciPy reference in processes",
+    )
+    p.add_argument(
+        "--workers",
+        type=int_in_range("--workers", 1, 1024),
+        default=None,
+        help="threads/processes (default: all local cores)",
+    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--out",
+        default=None,
+        metavar="FILE.nc",
+        help="write the dataset to this NetCDF file (atomically)",
+    )
+    p.add_argument("--json", action="store_true", help="print a one-object JSON summary")
+    p.set_defaults(func=_main)
+
+
+def _finite_or_none(x):
+    import math
+
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def _sweep(sweep, phase_grid, dalpha, args):
+    return sweep(
+        args.rates,
+        phase=phase_grid(args.nphase),
+        dalpha=dalpha,
+        gamma=args.gamma,
+        psi_a0=args.psi_a0,
+        mu0=args.mu0,
+        protocol=args.protocol,
+        model=args.model,
+        beta=args.beta,
+        l0c=args.l0c,
+        alpha=args.alpha,
+        t_osc=args.t_osc,
+        time_unit=args.time_unit,
+        window=args.window,
+        t_ramp=args.t_ramp,
+        rtol=args.rtol,
+        atol=args.atol,
+        method=args.method,
+        n_workers=args.workers,
+        progress=not args.no_progress and not args.json,
+    )
+
+
+def _main(args) -> int:
+    import time
+
+    import numpy as np
+
+    from ..sweeps import phase_envelope, phase_grid, save_netcdf, sweep
+    from ._args import UserError
+
+    if args.gamma is not None and args.psi_a0 is not None:
+        raise UserError("give --gamma or --psi-a0, not both")
+    if args.out is not None and not str(args.out).endswith((".nc", ".nc4", ".h5")):
+        raise UserError(f"--out must name a NetCDF file ending in .nc (got {args.out!r})")
+    dalpha = args.dalpha if args.dalpha is not None else np.array([1e-3])
+    t0 = time.perf_counter()
+    try:
+        ds = _sweep(sweep, phase_grid, dalpha, args)
+    except RuntimeError as exc:  # an experiment that cannot be integrated: one line, exit 2
+        raise UserError(str(exc)) from None
+    elapsed = time.perf_counter() - t0
+    env = phase_envelope(ds) if args.envelope else None
+    if args.out is not None:
+        to_save = ds
+        if env is not None:
+            to_save = ds.assign(
+                envelope_max_abs_psi_a=env["max_abs_psi_a"], envelope_best_phase=env["best_phase"]
+            )
+        save_netcdf(to_save, args.out)
+    vmax = ds["max_abs_psi_a"]
+    k = np.unravel_index(int(np.argmax(vmax.values)), vmax.shape)
+    best = {d: float(ds[d].values[i]) for d, i in zip(vmax.dims, k, strict=True)}
+    summary = {
+        "n_cases": int(ds.attrs["n_cases"]),
+        "dims": {d: int(n) for d, n in ds.sizes.items()},
+        "method": args.method,
+        "model": args.model,
+        "protocol": args.protocol,
+        "time_unit": args.time_unit,
+        "rate_unit": f"1/{'t_osc' if args.time_unit == 't_osc' else 'natural time'}",
+        "window": args.window,
+        "max_abs_psi_a_max": float(vmax.max()),
+        "max_abs_psi_a_min": float(vmax.min()),
+        "argmax": best,
+        "wall_time_s": elapsed,
+        "out": str(args.out) if args.out is not None else None,
+    }
+    if "growth" in ds:
+        summary["growth_max"] = _finite_or_none(ds["growth"].max())
+    if "amplification" in ds:
+        summary["amplification_max"] = _finite_or_none(ds["amplification"].max())
+    if env is not None:
+        summary["envelope_max_abs_psi_a"] = [float(v) for v in env["max_abs_psi_a"].values.ravel()]
+    if args.json:
+        print_json(summary)
+    else:
+        print(
+            f"vmtruss sweep: {summary['n_cases']} experiments ({args.method}) in "
+            f"{elapsed:.3g} s; dims {summary['dims']}"
+        )
+        print(
+            f"  max|psi_A| in [{summary['max_abs_psi_a_min']:.6g}, "
+            f"{summary['max_abs_psi_a_max']:.6g}], largest at {best}"
+        )
+        if args.out is not None:
+            print(f"  written to {args.out}")
+    return 0

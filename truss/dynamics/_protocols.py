@@ -1,0 +1,206 @@
+"""Definitions of the unloading experiments: protocols, precursor data, windows, snap instant.
+
+This module is the single written-down definition of *what* an unloading experiment is; the
+reference integrator (:mod:`truss.dynamics._reference`) and the compiled fast path
+(:mod:`truss.dynamics._fast`, mirrored in C++) both implement exactly these formulas.
+
+Units and conventions
+---------------------
+* **Time.** Everything here is in *natural time* ``t̂ = α √(k/m) t`` (``t`` physical time), the
+  time of the generated equations of motion. The paper's time is ``t̃ = t̂ / t_osc`` with
+  ``t_osc ≈ 9.477`` (the small-oscillation period of the symmetric mode of the *natural* state at
+  ``μ = 1/4``, in natural time units; see :mod:`truss.statics`). Conversions are done by the
+  public API (:func:`truss.dynamics.simulate`), never here.
+* **Rate.** ``r > 0`` is the magnitude of the unloading rate *per natural time*,
+  ``r = |dμ/dt̂|``. A rate per ``t_osc`` (the paper's ``|μ̇|``) is ``R = r t_osc``.
+* **End-shortening** ``μ`` is dimensionless (end-shortening / (α² × reference length), see
+  :mod:`truss.symbolic`). Unloading means ``μ`` *decreases*.
+* **Angles.** ``ψ_S``, ``ψ_A`` are the symmetric/antisymmetric angles divided by ``α``; the
+  inverted state has ``ψ_S < 0`` and the natural state ``ψ_S > 0`` (the reduced energy has the
+  term ``-a1 ψ_S`` with ``a1 > 0``). The sign of ``ψ_A`` is the one of the generated equations.
+  Phases are in radians.
+
+Protocols (the value of ``protocol``)
+-------------------------------------
+``"rest"``
+    Sudden start from rest: at ``t̂ = 0`` the state is the static equilibrium of the model at
+    ``μ0`` (with the imperfection ``δα̂``), all velocities zero, plus the precursor perturbation;
+    ``μ(t̂) = μ0 - r t̂``. Because the load starts moving at full rate while the truss is at
+    rest, a start-up oscillation of relative size ``O(r)`` is excited.
+``"slow-manifold"``
+    As ``"rest"`` but the velocities are those of the slow manifold to first order in ``r``:
+    ``dψ/dt̂ (0) = -r dψ_eq/dμ (μ0)``, so that the start-up oscillation is ``O(r²)``;
+    ``μ(t̂) = μ0 - r t̂``.
+``"ramp"``
+    Start from rest at the equilibrium (plus precursor) and ramp the rate up smoothly over the
+    natural time ``T = t_ramp``: ``dμ/dt̂ = -r s(t̂/T)`` with ``s(u) = u²(3 - 2u)`` for
+    ``0 <= u <= 1`` and ``s = 1`` for ``u > 1``; hence
+    ``μ(t̂) = μ0 - r T (u³ - u⁴/2)`` for ``u <= 1`` and ``μ(t̂) = μ0 - r (t̂ - T/2)`` after.
+    (The ramp shape is C¹ and its integral is C².)
+
+Precursor oscillation
+---------------------
+With amplitude ``ψ_A⁰ >= 0`` (``γ = ψ_A⁰/δα̂``) and phase ``φ`` (radians), the antisymmetric
+initial data are shifted from the protocol's values by::
+
+    ψ_A(0)  = ψ_A,eq(μ0)  + ψ_A⁰ cos φ
+    ψ̇_A(0) = ψ̇_A,eq(μ0) - ψ_A⁰ ω_A sin φ
+
+where ``ω_A`` is the local antisymmetric small-oscillation angular frequency (per natural time)
+of the model's equilibrium at ``μ0``, and ``ψ̇_A,eq`` is 0 (``"rest"``, ``"ramp"``) or the
+slow-manifold velocity (``"slow-manifold"``). So ``φ = 0`` starts at the maximum displacement and
+``φ = π/2`` at the zero crossing moving in the negative direction; the free oscillation would be
+``ψ_A⁰ cos(ω_A t̂ + φ)``.
+
+Snap instant and windows
+------------------------
+``t_snap``
+    The first *upward* zero crossing of ``ψ_S`` (``ψ_S(t̂) = 0`` with ``dψ_S/dt̂ > 0``), located
+    by the integrator's event root finding; ``μ_snap = μ(t_snap)``. An experiment that has not
+    snapped by :func:`t_stop` is an error.
+``"to-snap"``
+    The window ``[0, t_snap]``.
+``"through-snap"``
+    The window ``[0, t_snap + t_osc]``: the snap and one small-oscillation period ``t_osc`` of the
+    natural state after it (``t_osc`` in natural time units, default 9.477: the period of the
+    symmetric mode of the natural state at ``μ = 1/4``).
+
+``max|ψ_A|`` over a window is the largest of ``|ψ_A|`` at the window's end points and at the
+interior roots of ``dψ_A/dt̂ = 0`` (located on the dense output), never the largest step value.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "PROTOCOLS",
+    "WINDOWS",
+    "MU_STOP",
+    "T_STOP_EXTRA",
+    "t_stop",
+    "ramp_shape",
+    "ramp_shape_integral",
+    "mu_of_t",
+    "mudot_of_t",
+    "precursor_offsets",
+    "window_end",
+]
+
+#: The start protocols, see the module docstring.
+PROTOCOLS: tuple[str, ...] = ("rest", "slow-manifold", "ramp")
+
+#: The named windows for ``max|ψ_A|``, see the module docstring.
+WINDOWS: tuple[str, ...] = ("to-snap", "through-snap")
+
+#: An integration that has not snapped by :func:`t_stop` is an error (no silent result): the
+#: inverted state does not exist for ``μ < μ*`` so a snap must have occurred. ``t_stop`` is the
+#: time at which ``μ`` reaches ``MU_STOP`` plus ``T_STOP_EXTRA`` natural time units (≈ 21
+#: t_osc), so that fast unloading (which lags behind, ``μ`` dropping by several units within a
+#: symmetric period) still has time to snap.
+MU_STOP: float = -1.0
+T_STOP_EXTRA: float = 200.0
+
+
+def ramp_shape(u):
+    """Ramp shape ``s(u) = u²(3 - 2u)`` on ``[0, 1]``, 0 before, 1 after (dimensionless)."""
+    u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
+    return u * u * (3.0 - 2.0 * u)
+
+
+def ramp_shape_integral(u):
+    """``S(u) = ∫₀ᵘ s(v) dv = u³ - u⁴/2`` for ``0 <= u <= 1``; ``S(u) = u - 1/2`` for ``u > 1``."""
+    u = np.maximum(np.asarray(u, dtype=float), 0.0)
+    uc = np.minimum(u, 1.0)
+    return np.where(u <= 1.0, uc**3 - 0.5 * uc**4, u - 0.5)
+
+
+def mu_of_t(t, mu0: float, rate: float, protocol: str, t_ramp: float = 0.0):
+    """End-shortening ``μ(t̂)`` of a protocol.
+
+    Parameters
+    ----------
+    t : float or array_like
+        Natural time ``t̂ >= 0``.
+    mu0 : float
+        ``μ`` at ``t̂ = 0`` (dimensionless).
+    rate : float
+        Unloading rate magnitude ``r`` per natural time (``r > 0``).
+    protocol : {"rest", "slow-manifold", "ramp"}
+    t_ramp : float
+        Ramp duration ``T`` in natural time (only used by ``"ramp"``; must be > 0 there).
+
+    Returns
+    -------
+    float or ndarray
+    """
+    t = np.asarray(t, dtype=float)
+    if protocol == "ramp":
+        out = mu0 - rate * t_ramp * ramp_shape_integral(t / t_ramp)
+    else:
+        out = mu0 - rate * t
+    return out if out.ndim else float(out)
+
+
+def mudot_of_t(t, mu0: float, rate: float, protocol: str, t_ramp: float = 0.0):
+    """``dμ/dt̂`` of a protocol (per natural time; negative while unloading).
+
+    Same parameters as :func:`mu_of_t`.
+    """
+    t = np.asarray(t, dtype=float)
+    if protocol == "ramp":
+        out = -rate * ramp_shape(t / t_ramp)
+    else:
+        out = np.full_like(t, -rate)
+    return out if out.ndim else float(out)
+
+
+def precursor_offsets(psi_a0, phase, omega_a):
+    """Shifts ``(Δψ_A(0), Δψ̇_A(0))`` of the precursor oscillation.
+
+    Parameters
+    ----------
+    psi_a0 : float or array_like
+        Amplitude ``ψ_A⁰`` (dimensionless, angle / α).
+    phase : float or array_like
+        Phase ``φ`` in radians.
+    omega_a : float or array_like
+        Antisymmetric angular frequency at ``μ0``, per natural time.
+
+    Returns
+    -------
+    tuple of float or ndarray
+        ``(ψ_A⁰ cos φ, -ψ_A⁰ ω_A sin φ)``; the second is per natural time.
+    """
+    psi_a0 = np.asarray(psi_a0, dtype=float)
+    phase = np.asarray(phase, dtype=float)
+    return psi_a0 * np.cos(phase), -psi_a0 * np.asarray(omega_a, dtype=float) * np.sin(phase)
+
+
+def t_stop(mu0: float, rate: float, protocol: str, t_ramp: float = 0.0) -> float:
+    """Natural time by which an experiment must have snapped (else it is an error).
+
+    ``(μ0 - MU_STOP)/r (+ T/2 for "ramp") + T_STOP_EXTRA``; ``r`` per natural time.
+    """
+    t = (mu0 - MU_STOP) / rate + T_STOP_EXTRA
+    if protocol == "ramp":
+        t += 0.5 * t_ramp
+    return float(t)
+
+
+def window_end(window: str, t_snap: float, t_osc: float) -> float:
+    """End of a named window in natural time (the window always starts at ``t̂ = 0``).
+
+    Parameters
+    ----------
+    window : {"to-snap", "through-snap"}
+    t_snap : float
+        Snap instant (natural time).
+    t_osc : float
+        Natural-state oscillation period (natural time units, default 9.477).
+    """
+    if window == "to-snap":
+        return float(t_snap)
+    if window == "through-snap":
+        return float(t_snap + t_osc)
+    raise ValueError(f"window must be one of {WINDOWS} (got {window!r})")

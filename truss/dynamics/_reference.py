@@ -1,0 +1,192 @@
+"""Reference integration of an unloading experiment with SciPy ``solve_ivp``.
+
+The right-hand side is the generated model's ``rhs`` with ``μ = μ(t̂)`` of the protocol; the
+Jacobian ``jac`` is passed to the implicit integrators (``Radau``, ``BDF``, ``LSODA``), useful for
+the stiff exact truss at small α. The snap is a terminal event (first upward zero of ψ_S), after
+which a second segment integrates to the window's end; ``max|ψ_A|`` is located on the dense output
+(roots of dψ_A/dt̂ by Brent's method), never taken from the step values.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+from ..statics._models import is_reduced, load
+from ._protocols import mu_of_t, t_stop, window_end
+from ._setup import Experiment
+
+__all__ = ["Trajectory", "integrate", "max_abs_on"]
+
+INTEGRATORS = ("DOP853", "RK45", "Radau", "BDF", "LSODA")
+
+
+class Trajectory:
+    """A piecewise dense trajectory in natural time.
+
+    ``__call__(t)`` returns the model state(s) at natural time(s) ``t`` (shape ``(NSTATE,)`` or
+    ``(NSTATE, len(t))``); ``reduced(t)`` returns ``(ψ_S, ψ_A, dψ_S/dt̂, dψ_A/dt̂)``.
+    """
+
+    def __init__(self, exp: Experiment, segments: list, t_snap: float | None):
+        self.exp = exp
+        self.segments = segments  # list of (t0, t1, OdeSolution)
+        self.t_snap = t_snap
+        self.ts = np.concatenate(
+            [s[2].ts if i == 0 else s[2].ts[1:] for i, s in enumerate(segments)]
+        )
+
+    @property
+    def t_end(self) -> float:
+        """Last integrated natural time."""
+        return self.segments[-1][1]
+
+    def __call__(self, t):
+        t = np.asarray(t, dtype=float)
+        scalar = t.ndim == 0
+        t = np.atleast_1d(t)
+        out = np.empty((load(self.exp.model).NSTATE, t.size))
+        for k, (t0, t1, sol) in enumerate(self.segments):
+            last = k == len(self.segments) - 1
+            m = (t >= t0) & ((t < t1) | (last & (t <= t1 * (1 + 1e-14) + 1e-300)))
+            if np.any(m):
+                out[:, m] = sol(t[m])
+        return out[:, 0] if scalar else out
+
+    def reduced(self, t):
+        y = self(t)
+        if is_reduced(self.exp.model):
+            return y
+        # the ψ components of the exact conversion do not depend on μ (only the widths do)
+        return self.exp.to_reduced(y, self.exp.mu0)
+
+    def mu(self, t):
+        """μ(t̂) of the protocol."""
+        e = self.exp
+        return mu_of_t(t, e.mu0, e.rate_natural, e.protocol, e.t_ramp_natural)
+
+
+def _rhs_factory(exp: Experiment):
+    mod = load(exp.model)
+    p = list(exp.params(exp.mu0))
+    i_mu = mod.PARAMS.index("mu")
+    e = exp
+
+    def rhs(t, y):
+        p[i_mu] = mu_of_t(t, e.mu0, e.rate_natural, e.protocol, e.t_ramp_natural)
+        return mod.rhs(t, y, *p)
+
+    def jac(t, y):
+        p[i_mu] = mu_of_t(t, e.mu0, e.rate_natural, e.protocol, e.t_ramp_natural)
+        return mod.jac(t, y, *p)
+
+    return rhs, jac
+
+
+def _psi_s_event(exp: Experiment):
+    if is_reduced(exp.model):
+
+        def ev(t, y):
+            return y[0]
+
+    else:
+
+        def ev(t, y):
+            return exp.to_reduced(y, exp.mu0)[0]
+
+    ev.terminal = True
+    ev.direction = 1.0
+    return ev
+
+
+def _t_stop(exp: Experiment) -> float:
+    return t_stop(exp.mu0, exp.rate_natural, exp.protocol, exp.t_ramp_natural)
+
+
+def integrate(
+    exp: Experiment, y0, *, rtol=1e-10, atol=1e-12, integrator="DOP853", stop_at_snap=False
+) -> Trajectory:
+    """Integrate from ``y0`` through the snap and to the end of the experiment's window.
+
+    Raises
+    ------
+    RuntimeError
+        If the integrator fails or no snap occurs before μ reaches ``MU_STOP``.
+    """
+    rhs, jac = _rhs_factory(exp)
+    kw = dict(method=integrator, rtol=rtol, atol=atol, dense_output=True)
+    if integrator in ("Radau", "BDF", "LSODA"):
+        kw["jac"] = jac
+    t_stop = _t_stop(exp)
+    ev = _psi_s_event(exp)
+    y0 = np.asarray(y0, dtype=float)
+    if isinstance(exp.window, tuple):
+        # explicit window: integrate to its end, recording the snap if it happens
+        ev.terminal = False
+        t_end = exp.window[1]
+        sol = solve_ivp(rhs, (0.0, t_end), y0, events=ev, **kw)
+        _check(sol)
+        t_snap = float(sol.t_events[0][0]) if len(sol.t_events[0]) else None
+        return Trajectory(exp, [(0.0, float(sol.t[-1]), sol.sol)], t_snap)
+    sol = solve_ivp(rhs, (0.0, t_stop), y0, events=ev, **kw)
+    _check(sol)
+    if sol.status != 1 or not len(sol.t_events[0]):
+        raise RuntimeError(
+            f"no snap-through by t = {t_stop:.6g} natural time (rate {exp.rate_natural:g} per "
+            "natural time); the trajectory did not cross psi_s = 0 upwards"
+        )
+    t_snap = float(sol.t_events[0][0])
+    segments = [(0.0, t_snap, sol.sol)]
+    t_end = window_end(exp.window, t_snap, exp.t_osc)
+    if t_end > t_snap and not stop_at_snap:
+        sol2 = solve_ivp(rhs, (t_snap, t_end), sol.y_events[0][0], **kw)
+        _check(sol2)
+        segments.append((t_snap, t_end, sol2.sol))
+    return Trajectory(exp, segments, t_snap)
+
+
+def _check(sol):
+    if sol.status == -1:
+        raise RuntimeError(f"integration failed: {sol.message}")
+
+
+def max_abs_on(traj: Trajectory, index: int, t0: float, t1: float, *, subdivide: int = 4):
+    """``(max |x_index|, t_at_max)`` over ``[t0, t1]`` (natural time), ``x`` the reduced state.
+
+    Candidates are the end points and the roots of the derivative component
+    (``index + 2``) on the dense output, bracketed on every step (each step subdivided
+    ``subdivide`` times) and located by Brent's method.
+    """
+    ts = traj.ts
+    grid = [t0]
+    for a, b in zip(ts[:-1], ts[1:], strict=True):
+        lo, hi = max(a, t0), min(b, t1)
+        if hi > lo:
+            grid.extend(np.linspace(lo, hi, subdivide + 1)[1:])
+    grid = np.unique(np.clip(np.asarray(grid), t0, t1))
+    z = traj.reduced(grid)
+    x, dx = z[index], z[index + 2]
+    best_v, best_t = abs(x[0]), grid[0]
+    if abs(x[-1]) > best_v:
+        best_v, best_t = abs(x[-1]), grid[-1]
+
+    def d(t):
+        return float(traj.reduced(t)[index + 2])
+
+    for i in np.nonzero(np.sign(dx[:-1]) * np.sign(dx[1:]) < 0)[0]:
+        tr = brentq(
+            d,
+            grid[i],
+            grid[i + 1],
+            xtol=1e-15 * max(1.0, grid[i + 1]),
+            rtol=4 * np.finfo(float).eps,
+            maxiter=200,
+        )
+        v = abs(float(traj.reduced(tr)[index]))
+        if v > best_v:
+            best_v, best_t = v, tr
+    for i in np.nonzero(dx == 0)[0]:
+        if abs(x[i]) > best_v:
+            best_v, best_t = abs(x[i]), grid[i]
+    return float(best_v), float(best_t)

@@ -1,0 +1,274 @@
+"""Truss-versus-rod check: matched scenarios run in both models, side by side.
+
+Matching: the same α (the rod's clamp angle; the reduced truss is the α → 0 limit), δα̂, μ0,
+rate |μ̇| in the same time unit (per t* for the rod, per t_osc for the truss: both are the
+period of the natural state's lowest mode at μ = 1/4), the same sudden start from rest with
+both ends moving symmetrically (truss protocol "rest"), and the same precursor amplitude.
+
+θ ↔ ψ_A: the rod's midpoint angle θ and the truss's ψ_A = θ_A/α are different geometric
+objects; the map used is linear, θ ≈ c α ψ_A, with c measured from the static response to the
+imperfection of the inverted state at μ0 in both models (:func:`mapping_factor`); c is also
+reported at μ = 0.27 to show how much it varies along the branch. 𝒜 = θ_max/θ_osc is
+independent of c; the growth is reported raw (rod: θ_max/δα; truss: ψ_A,max/δα̂ = θ_A,max/δα)
+and mapped (c × truss).
+
+Precursor phase: for the rod it is set by shifting μ0 over one antisymmetric period
+(μ0 + k·rate·T_A/n), for the truss by the initial phase; both report the envelope (max).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._validate import as_in_range, as_int_in_range, as_positive
+from ._model import ArchSpec, Protocol
+from ._run import antisymmetric_period, critical_mu, equilibrium, fold_mu, run
+
+__all__ = ["check", "mapping_factor"]
+
+
+def _truss():
+    try:
+        from .. import dynamics, statics
+    except ImportError:  # pragma: no cover - part D1 not present
+        return None, None
+    if not hasattr(dynamics, "simulate") or not hasattr(statics, "equilibrium"):
+        return None, None  # pragma: no cover
+    return dynamics, statics
+
+
+def mapping_factor(
+    arch: ArchSpec,
+    mu: float = 0.35,
+    *,
+    dalpha: float = 1e-3,
+    model: str = "linear",
+    beta: float = 0.110,
+    l0c: float = 0.655,
+) -> dict:
+    """c in θ_rod ≈ c α ψ_A, from the static response to a small imperfection at μ.
+
+    Returns ``{"c", "rod_theta_per_dalpha" (θ/δα), "truss_psi_a_per_dalpha" (ψ_A/δα̂)}``.
+    """
+    _, statics = _truss()
+    a = ArchSpec(**{**arch.__dict__, "dalpha": dalpha})
+    th = equilibrium(a, mu)["theta"] / (a.alpha * dalpha)
+    if statics is None:
+        return {"c": None, "rod_theta_per_dalpha": th, "truss_psi_a_per_dalpha": None}
+    eq = statics.equilibrium(mu, dalpha=dalpha, model=model, beta=beta, l0c=l0c)
+    psi = float(eq.q[1]) / dalpha
+    return {"c": th / psi, "rod_theta_per_dalpha": th, "truss_psi_a_per_dalpha": psi}
+
+
+def _rod_envelope(arch, proto_kw, n_phase, t_a):
+    """Max over n_phase start shifts of μ0 (one antisymmetric period) of θ_max."""
+    best = None
+    for k in range(n_phase):
+        mu0 = proto_kw["mu0"] + k * proto_kw["rate"] * t_a / n_phase
+        r = run(arch, Protocol(**{**proto_kw, "mu0": mu0}))
+        if best is None or r.theta_max > best.theta_max:
+            best = r
+    return best
+
+
+def check(
+    *,
+    alpha: float = 0.1,
+    n_nodes: int = 61,
+    extensibility: float = 1e-7,
+    dt: float = 0.005,
+    rates=(0.05, 0.1, 0.25, 0.5, 1.0),
+    mu0: float = 0.35,
+    force: float = 2.0,
+    forces=(0.5, 1.0, 2.0, 4.0),
+    dalpha_growth=(0.001, 0.1),
+    dalpha_fixed: float = 0.001,
+    rate_fixed: float = 0.25,
+    n_phase: int = 6,
+    model: str = "linear",
+    beta: float = 0.110,
+    l0c: float = 0.655,
+    t_osc: float = 9.477,
+) -> dict:
+    """Run the matched scenarios; returns a JSON-able dict (see the module docstring).
+
+    Rates are |μ̇| per t* (rod) = per t_osc (truss); the body force F of the rod's precursor pulse
+    (duration 0.05 t*, at t = 0) is in B/L³; the truss precursor amplitude is
+    ψ_A⁰ = θ_osc,rod / (c α).
+    """
+    alpha = as_in_range("alpha", alpha, 0.0, math.pi / 2, lo_open=True, hi_open=True)
+    n_nodes = as_int_in_range("n_nodes", n_nodes, 5, 100001)
+    as_positive("dt", dt)
+    rates = [as_positive(f"rates[{i}]", r) for i, r in enumerate(rates)]
+    n_phase = as_int_in_range("n_phase", n_phase, 1, 64)
+    dynamics, statics = _truss()
+    arch0 = ArchSpec(alpha=alpha, n_nodes=n_nodes, extensibility=extensibility)
+    out: dict = {
+        "settings": {
+            "alpha": alpha,
+            "n_nodes": n_nodes,
+            "extensibility": extensibility,
+            "dt_t_star": dt,
+            "mu0": mu0,
+            "rate_unit": "per t* (rod) = per t_osc (truss)",
+            "truss_model": model,
+            "beta": beta,
+            "l0c": l0c,
+            "t_osc": t_osc,
+            "truss_protocol": "rest",
+            "rod_loading": "symmetric",
+            "n_phase": n_phase,
+        },
+        "truss_available": dynamics is not None,
+    }
+    # ------------------------------------------------------------------ statics
+    st = {"rod": {"mu_c": critical_mu(arch0), "mu_star": fold_mu(arch0)}}
+    if statics is not None:
+        cp = statics.critical_points(beta=beta, l0c=l0c)
+        st["truss"] = {"mu_c": float(cp.mu_c), "mu_star": float(cp.mu_star)}
+    st["shallow_closed_form"] = {"mu_c": 0.25, "mu_star": 0.24705}
+    out["statics"] = st
+    mp = mapping_factor(arch0, mu0, model=model, beta=beta, l0c=l0c)
+    mp_27 = mapping_factor(arch0, 0.27, model=model, beta=beta, l0c=l0c)
+    c = mp["c"]
+    out["mapping"] = {"at_mu0": mp, "at_mu_0.27": mp_27}
+
+    def truss_run(rate, **kw):
+        if dynamics is None:
+            return None
+        if kw.get("psi_a0", 0.0) > 0:
+            env = dynamics.phase_envelope(
+                rate,
+                nphase=8,
+                refine=False,
+                mu0=mu0,
+                protocol="rest",
+                model=model,
+                beta=beta,
+                l0c=l0c,
+                t_osc=t_osc,
+                **kw,
+            )
+            res = dynamics.simulate(
+                rate,
+                mu0=mu0,
+                protocol="rest",
+                model=model,
+                beta=beta,
+                l0c=l0c,
+                t_osc=t_osc,
+                phase=env.best_phase,
+                **kw,
+            )
+            return {"max_abs_psi_a": env.envelope, "mu_snap": float(res.mu_snap)}
+        res = dynamics.simulate(
+            rate, mu0=mu0, protocol="rest", model=model, beta=beta, l0c=l0c, t_osc=t_osc, **kw
+        )
+        return {"max_abs_psi_a": float(res.max_abs_psi_a), "mu_snap": float(res.mu_snap)}
+
+    t_a = antisymmetric_period(arch0, mu0, 0.108)
+    base = {"mu0": mu0, "dt": dt, "loading": "symmetric"}
+    # ------------------------------------------------------------------ amplification, δα̂ = 0
+    rows = []
+    for rate in rates:
+        r = _rod_envelope(arch0, {**base, "rate": rate, "force": force}, n_phase, t_a)
+        row = {
+            "rate": rate,
+            "rod_theta_osc": r.theta_osc,
+            "rod_theta_max": r.theta_max,
+            "rod_amplification": r.amplification,
+            "rod_mu_snap": r.mu_snap,
+        }
+        if dynamics is not None and c:
+            psi0 = r.theta_osc / abs(c * alpha)
+            tr = truss_run(rate, psi_a0=psi0)
+            row.update(
+                truss_psi_a0=psi0,
+                truss_amplification=tr["max_abs_psi_a"] / psi0,
+                truss_mu_snap=tr["mu_snap"],
+            )
+        rows.append(row)
+    out["amplification_vs_rate"] = rows
+    # ------------------------------------------------------------------ growth, θ_osc = 0
+    growth = {}
+    for da in dalpha_growth:
+        a = ArchSpec(alpha=alpha, n_nodes=n_nodes, extensibility=extensibility, dalpha=da)
+        rows = []
+        for rate in rates:
+            r = run(a, Protocol(**base, rate=rate))
+            row = {
+                "rate": rate,
+                "rod_growth": r.growth,
+                "rod_theta_max": r.theta_max,
+                "rod_mu_snap": r.mu_snap,
+            }
+            if dynamics is not None:
+                tr = truss_run(rate, dalpha=da)
+                g = tr["max_abs_psi_a"] / da
+                row.update(
+                    truss_growth=g,
+                    truss_growth_mapped=None if c is None else abs(c) * g,
+                    truss_mu_snap=tr["mu_snap"],
+                )
+            rows.append(row)
+        growth[f"{da:g}"] = rows
+    out["growth_vs_rate"] = growth
+    # ------------------------------------------------------------------ θ_max vs θ_osc
+    a = ArchSpec(alpha=alpha, n_nodes=n_nodes, extensibility=extensibility, dalpha=dalpha_fixed)
+    rows = []
+    for f in forces:
+        r = _rod_envelope(a, {**base, "rate": rate_fixed, "force": f}, n_phase, t_a)
+        row = {
+            "force": f,
+            "rod_theta_osc": r.theta_osc,
+            "rod_theta_max": r.theta_max,
+            "rod_gamma": r.theta_osc / a.delta_alpha,
+        }
+        if dynamics is not None and c:
+            psi0 = r.theta_osc / abs(c * alpha)
+            tr = truss_run(rate_fixed, psi_a0=psi0, dalpha=dalpha_fixed)
+            row.update(
+                truss_psi_a0=psi0, truss_theta_max_mapped=abs(c) * alpha * tr["max_abs_psi_a"]
+            )
+        rows.append(row)
+    out["theta_max_vs_theta_osc"] = {"dalpha": dalpha_fixed, "rate": rate_fixed, "rows": rows}
+    out["summary"] = _summarise(out)
+    return _clean(out)
+
+
+def _ratio_stats(pairs):
+    v = [a / b for a, b in pairs if a is not None and b not in (None, 0)]
+    if not v:
+        return None
+    return {"min": float(min(v)), "max": float(max(v)), "median": float(np.median(v))}
+
+
+def _summarise(out):
+    s = {}
+    amp = out["amplification_vs_rate"]
+    s["amplification_rod_over_truss"] = _ratio_stats(
+        [(r["rod_amplification"], r.get("truss_amplification")) for r in amp]
+    )
+    s["mu_snap_rod_minus_truss"] = [
+        None if r.get("truss_mu_snap") is None else r["rod_mu_snap"] - r["truss_mu_snap"]
+        for r in amp
+    ]
+    for k, rows in out["growth_vs_rate"].items():
+        s[f"growth_rod_over_truss_mapped_dalpha_{k}"] = _ratio_stats(
+            [(r["rod_growth"], r.get("truss_growth_mapped")) for r in rows]
+        )
+    return s
+
+
+def _clean(x):
+    if isinstance(x, dict):
+        return {k: _clean(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_clean(v) for v in x]
+    if isinstance(x, np.generic):
+        x = x.item()
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x

@@ -1,0 +1,56 @@
+"""Measurements on sampled signals: refined extrema and oscillation amplitudes."""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["abs_max", "half_peak_to_peak"]
+
+
+def _refine(t, y, i):
+    """Vertex of the parabola through samples i-1, i, i+1 (falls back to the sample)."""
+    if i <= 0 or i >= len(t) - 1:
+        return float(t[i]), float(y[i])
+    t0, t1, t2 = t[i - 1], t[i], t[i + 1]
+    y0, y1, y2 = y[i - 1], y[i], y[i + 1]
+    # Newton divided differences of the interpolating parabola
+    d1 = (y1 - y0) / (t1 - t0)
+    d2 = ((y2 - y1) / (t2 - t1) - d1) / (t2 - t0)
+    if d2 == 0.0:
+        return float(t1), float(y1)
+    tv = 0.5 * (t0 + t1) - d1 / (2 * d2)
+    if not (t0 <= tv <= t2):
+        return float(t1), float(y1)
+    yv = y0 + d1 * (tv - t0) + d2 * (tv - t0) * (tv - t1)
+    return float(tv), float(yv)
+
+
+def abs_max(t, y, t_lo, t_hi):
+    """max |y| on [t_lo, t_hi] with parabolic refinement of the sampled extremum.
+
+    Returns ``(t_max, |y|_max, y(t_max))``.
+    """
+    t = np.asarray(t)
+    y = np.asarray(y)
+    sel = np.nonzero((t >= t_lo) & (t <= t_hi))[0]
+    if sel.size == 0:
+        raise ValueError("empty window")
+    i = int(sel[np.argmax(np.abs(y[sel]))])
+    tv, yv = _refine(t, y, i)
+    if abs(yv) < abs(y[i]):  # refinement must not lower the sampled extremum
+        tv, yv = float(t[i]), float(y[i])
+    return tv, abs(yv), yv
+
+
+def half_peak_to_peak(t, y, t_lo, t_hi):
+    """Half of (max − min) of y on [t_lo, t_hi] (extrema refined by parabolas)."""
+    t = np.asarray(t)
+    y = np.asarray(y)
+    sel = np.nonzero((t >= t_lo) & (t <= t_hi))[0]
+    if sel.size == 0:
+        raise ValueError("empty window")
+    imax = int(sel[np.argmax(y[sel])])
+    imin = int(sel[np.argmin(y[sel])])
+    ymax = max(_refine(t, y, imax)[1], y[imax])
+    ymin = min(_refine(t, y, imin)[1], y[imin])
+    return 0.5 * float(ymax - ymin)

@@ -1,0 +1,300 @@
+"""Dataclasses of the rod API: the arch, the unloading protocol and the result.
+
+Units and conventions
+---------------------
+The compiled core works in nondimensional units ``L = 1``, ``B = 1``, ``ρA = 1``: lengths in
+``L``, time in ``L² √(ρA/B)``, forces per unit length in ``B/L³``. The Python API states every
+time **in units of t*** (``t* = t_star · L² √(ρA/B)``, ``t_star = 0.108`` by default, the
+paper's value; the closed form of the lowest period of the natural state at ``μ = 1/4`` is
+0.10865, see :func:`truss.rod.shallow_natural_period`), rates ``|μ̇|`` per t*, and the body force
+``F`` in units of ``B/L³``. Angles are in radians.
+
+Sign convention: the rod's tangent angle is ``+α(1 + δα̂/2)`` at the left clamp and
+``−α(1 − δα̂/2)`` at the right clamp (counter-clockwise from +x), so the clamps point upward, the
+natural state bulges up (midpoint height ``h > 0``) and the inverted state has ``h < 0``; this is
+the paper's V/W sketch reflected in ``y → −y`` and matches the truss, whose masses lie above the
+clamps in the natural state. ``θ`` is the tangent angle at the arclength midpoint
+(counter-clockwise from +x): ``θ > 0`` when the arch rises to the right through its middle.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._validate import (
+    ParameterError,
+    as_choice,
+    as_finite,
+    as_in_range,
+    as_int_in_range,
+    as_nonnegative,
+    as_positive,
+)
+
+__all__ = ["ArchSpec", "Protocol", "RodResult", "LOADINGS", "SCHEMES", "WINDOWS", "T_STAR"]
+
+T_STAR = 0.108
+LOADINGS = ("symmetric", "one-end")
+SCHEMES = ("newmark", "implicit-euler")
+WINDOWS = ("to-snap", "through-snap")
+# Fold of the inverted branch of the shallow inextensible arch (closed form, see
+# truss.rod.shallow_fold): no inverted equilibrium exists below it.
+MU_FOLD_SHALLOW = 0.247
+
+
+@dataclass(frozen=True)
+class ArchSpec:
+    """The clamped elastic strip.
+
+    Parameters
+    ----------
+    length, bending_stiffness, mass_per_length : float
+        ``L``, ``B`` and ``ρA`` (> 0, any consistent units); they only set the time and length
+        scales (the solver runs with ``L = B = ρA = 1``).
+    alpha : float
+        Mean clamp angle α (rad), in (0, π/2).
+    dalpha : float
+        Relative imperfection δα̂ = δα/α: the clamps are at α(1 + δα̂/2) (left) and
+        α(1 − δα̂/2) (right); both must lie in (0, π/2).
+    extensibility : float
+        ``B / (EA L²)`` (> 0; = (H/L)²/12 for a strip of thickness H); the inextensible limit is
+        extensibility → 0 (checked by convergence in the tests).
+    n_nodes : int
+        Odd number of nodes ≥ 5 (the middle node is the arclength midpoint).
+    """
+
+    length: float = 1.0
+    bending_stiffness: float = 1.0
+    mass_per_length: float = 1.0
+    alpha: float = 0.1
+    dalpha: float = 0.0
+    extensibility: float = 1e-7
+    n_nodes: int = 101
+
+    def __post_init__(self):
+        s = object.__setattr__
+        s(self, "length", as_positive("length", self.length))
+        s(self, "bending_stiffness", as_positive("bending_stiffness", self.bending_stiffness))
+        s(self, "mass_per_length", as_positive("mass_per_length", self.mass_per_length))
+        s(
+            self,
+            "alpha",
+            as_in_range("alpha", self.alpha, 0.0, math.pi / 2, lo_open=True, hi_open=True),
+        )
+        s(self, "dalpha", as_finite("dalpha", self.dalpha))
+        for side, ang in (
+            ("left", self.alpha * (1 + self.dalpha / 2)),
+            ("right", self.alpha * (1 - self.dalpha / 2)),
+        ):
+            if not 0.0 < ang < math.pi / 2:
+                raise ParameterError(
+                    f"{side} clamp angle alpha*(1 {'+' if side == 'left' else '-'} dalpha/2) "
+                    f"must be in (0, pi/2) rad (got {ang!r} from alpha={self.alpha!r}, "
+                    f"dalpha={self.dalpha!r})"
+                )
+        s(
+            self,
+            "extensibility",
+            as_in_range("extensibility", self.extensibility, 0.0, 1e-2, lo_open=True),
+        )
+        n = as_int_in_range("n_nodes", self.n_nodes, 5, 100001)
+        if n % 2 == 0:
+            raise ParameterError(
+                f"n_nodes must be an odd integer in [5, 100001] (got {self.n_nodes!r})"
+            )
+        s(self, "n_nodes", n)
+
+    @property
+    def time_scale(self) -> float:
+        """``L² √(ρA/B)``: the solver's unit of time in physical units."""
+        return self.length**2 * math.sqrt(self.mass_per_length / self.bending_stiffness)
+
+    @property
+    def delta_alpha(self) -> float:
+        """δα = α δα̂ (rad)."""
+        return self.alpha * self.dalpha
+
+
+@dataclass(frozen=True)
+class Protocol:
+    """An unloading experiment. Every time is in units of t*; rates are per t*.
+
+    Parameters
+    ----------
+    mu0 : float
+        Initial end-shortening μ0 = ΔL/(α²L) of the inverted state (must exceed the fold, ≈ 0.247;
+        the stable inverted state needs μ0 > μ_c ≈ 1/4).
+    rate : float
+        Unloading rate |μ̇| per t* (> 0): μ(t) = μ0 − rate·t for t ≥ t_hold.
+    loading : {"symmetric", "one-end"}
+        Both ends moving at half speed (the paper's simulations), or the right end only (the
+        experiments' linear motor; its sudden start excites precursor oscillations).
+    t_ramp : float
+        0: sudden start of the end speed; > 0: the speed ramps up as s(u) = u²(3 − 2u),
+        u = t/t_ramp (the truss "ramp" protocol).
+    t_hold : float
+        Ends held at μ0 for 0 ≤ t < t_hold before unloading (0 by default).
+    force : float
+        Horizontal body force per unit length F (+x), in units of B / L³, applied for
+        force_start < t ≤ force_start + force_duration (the paper's "push to the left or
+        right"; a uniform vertical force cannot excite the antisymmetric mode).
+    force_start, force_duration : float
+        The pulse (t* units).
+    damping : float
+        Viscous damping rate c (per t*): force −c ρA v per unit length.
+    scheme : {"newmark", "implicit-euler"}
+        Newmark-β with β = 1/4, γ = 1/2 (energy-conserving) or implicit Euler (dissipative).
+    dt : float
+        Nominal time step (t* units); halved on Newton failure and grown back.
+    window : {"to-snap", "through-snap"}
+        Window of θ_max: [0, t_snap] or [0, t_snap + t_after] (t_snap: first upward zero
+        crossing of the midpoint height h).
+    t_after : float
+        Length of the window after the snap (t* units; 1 = one natural-state period).
+    theta_osc_window : float or None
+        θ_osc is half the peak-to-peak of θ over [t_p, t_p + theta_osc_window], t_p the end of
+        the pulse (0 without a pulse); None: the period of the lowest antisymmetric mode at μ0.
+    t_star : float
+        t* in units of L²√(ρA/B) (0.108, the paper's value).
+    shape_times : tuple of float
+        Instants (t* units) at which the shape is returned.
+    t_max : float or None
+        Hard end of the run (t* units); None: long enough to pass μ = 0.15.
+    """
+
+    mu0: float = 0.35
+    rate: float = 0.1
+    loading: str = "symmetric"
+    t_ramp: float = 0.0
+    t_hold: float = 0.0
+    force: float = 0.0
+    force_start: float = 0.0
+    force_duration: float = 0.05
+    damping: float = 0.0
+    scheme: str = "newmark"
+    dt: float = 0.005
+    window: str = "through-snap"
+    t_after: float = 1.0
+    theta_osc_window: float | None = None
+    t_star: float = T_STAR
+    shape_times: tuple = field(default_factory=tuple)
+    t_max: float | None = None
+
+    def __post_init__(self):
+        s = object.__setattr__
+        mu0 = as_in_range("mu0", self.mu0, MU_FOLD_SHALLOW, 10.0, lo_open=True)
+        s(self, "mu0", mu0)
+        s(self, "rate", as_positive("rate", self.rate))
+        s(self, "loading", as_choice("loading", self.loading, LOADINGS))
+        s(self, "t_ramp", as_nonnegative("t_ramp", self.t_ramp))
+        s(self, "t_hold", as_nonnegative("t_hold", self.t_hold))
+        s(self, "force", as_finite("force", self.force))
+        s(self, "force_start", as_nonnegative("force_start", self.force_start))
+        s(self, "force_duration", as_nonnegative("force_duration", self.force_duration))
+        s(self, "damping", as_nonnegative("damping", self.damping))
+        s(self, "scheme", as_choice("scheme", self.scheme, SCHEMES))
+        s(self, "dt", as_in_range("dt", self.dt, 0.0, 1.0, lo_open=True))
+        s(self, "window", as_choice("window", self.window, WINDOWS))
+        s(self, "t_after", as_nonnegative("t_after", self.t_after))
+        if self.theta_osc_window is not None:
+            s(self, "theta_osc_window", as_positive("theta_osc_window", self.theta_osc_window))
+        s(self, "t_star", as_positive("t_star", self.t_star))
+        st = tuple(as_nonnegative(f"shape_times[{i}]", x) for i, x in enumerate(self.shape_times))
+        s(self, "shape_times", st)
+        if self.t_max is not None:
+            s(self, "t_max", as_positive("t_max", self.t_max))
+
+    @property
+    def pulse_end(self) -> float:
+        """End of the force pulse (t* units; 0 without a pulse)."""
+        if self.force == 0.0 or self.force_duration == 0.0:
+            return 0.0
+        return self.force_start + self.force_duration
+
+
+@dataclass(frozen=True)
+class RodResult:
+    """Outcome of one arch experiment. Times in units of t*, angles in rad, heights in L.
+
+    Attributes
+    ----------
+    t, mu, theta, h : ndarray
+        Time, end-shortening μ(t), midpoint angle θ(t) and midpoint height h(t).
+    e_kin, e_bend, e_stretch, work : ndarray
+        Kinetic, bending and stretching energies and the work of the body force, in units of
+        B/L (the boundary work of the moving ends is not included).
+    shapes : ndarray
+        Node positions at ``shape_t``, shape ``(len(shape_t), n_nodes, 2)``, in units of L.
+    shape_t : ndarray
+    q0 : ndarray
+        The initial equilibrium (n_nodes, 2).
+    static_residual : float
+        |∇E|_∞ of the initial equilibrium (B/L²).
+    theta0, h0 : float
+        θ and h of the initial equilibrium.
+    t_snap, mu_snap : float or None
+        First upward zero crossing of h and μ there (None if it did not snap).
+    theta_max, t_theta_max : float
+        max |θ| over the window and its instant (parabolic refinement of the sampled maximum).
+    theta_max_signed : float
+        θ at that instant.
+    theta_osc : float
+        Precursor amplitude: half the peak-to-peak of θ over the θ_osc window.
+    amplification : float or None
+        𝒜 = θ_max / θ_osc (None if θ_osc is at round-off level, < 1e-12).
+    growth : float or None
+        G = θ_max / δα with δα = α δα̂ (None if δα̂ = 0).
+    window : tuple of float
+    arch, protocol : ArchSpec, Protocol
+    stats : dict
+        Steps, rejected steps, Newton iterations, smallest step.
+    """
+
+    t: np.ndarray
+    mu: np.ndarray
+    theta: np.ndarray
+    h: np.ndarray
+    e_kin: np.ndarray
+    e_bend: np.ndarray
+    e_stretch: np.ndarray
+    work: np.ndarray
+    shapes: np.ndarray
+    shape_t: np.ndarray
+    q0: np.ndarray
+    static_residual: float
+    theta0: float
+    h0: float
+    t_snap: float | None
+    mu_snap: float | None
+    theta_max: float
+    t_theta_max: float
+    theta_max_signed: float
+    theta_osc: float
+    amplification: float | None
+    growth: float | None
+    window: tuple
+    arch: ArchSpec
+    protocol: Protocol
+    stats: dict
+
+    def summary(self) -> dict:
+        """JSON-able summary (keys theta_max, theta_osc, amplification, growth, mu_snap, ...)."""
+        return {
+            "theta_max": float(self.theta_max),
+            "theta_osc": float(self.theta_osc),
+            "amplification": None if self.amplification is None else float(self.amplification),
+            "growth": None if self.growth is None else float(self.growth),
+            "mu_snap": None if self.mu_snap is None else float(self.mu_snap),
+            "t_snap": None if self.t_snap is None else float(self.t_snap),
+            "t_theta_max": float(self.t_theta_max),
+            "theta0": float(self.theta0),
+            "h0_over_alpha_L": float(self.h0 / self.arch.alpha),
+            "static_residual": float(self.static_residual),
+            "window": [float(w) for w in self.window],
+            "time_unit": "t_star",
+            "t_star": float(self.protocol.t_star),
+            **{k: (float(v) if isinstance(v, float) else int(v)) for k, v in self.stats.items()},
+        }

@@ -1,0 +1,232 @@
+"""One arch experiment, static equilibria and small-oscillation modes of the rod."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._validate import ParameterError, as_choice
+from ._core import RodSolverError, core, make_config, translate_errors
+from ._measure import abs_max, half_peak_to_peak
+from ._model import ArchSpec, Protocol, RodResult
+
+__all__ = ["run", "equilibrium", "modes", "inverted_branch", "critical_mu", "fold_mu"]
+
+BRANCHES = ("inverted", "natural")
+
+
+def equilibrium(arch: ArchSpec, mu: float, *, branch: str = "inverted") -> dict:
+    """Static equilibrium of the arch at end-shortening μ (symmetric end positions).
+
+    Newton from the shallow-arch closed-form shape, to ``|∇E|_∞ ≤ 1e-8 + 64 ε_mach EA/ℓ`` (B/L²;
+    the second term is the round-off floor of the stretching forces). For ``branch="inverted"``
+    a C++ error (→ :class:`ParameterError`) is raised if no stable inverted state exists.
+
+    Returns a dict with ``q`` (free dofs), ``positions`` (n_nodes, 2), ``hessian_band`` (upper
+    band, scipy order), ``negative_eigenvalues``, ``residual``, ``theta``, ``h`` (units of L).
+    """
+    branch = as_choice("branch", branch, BRANCHES)
+    proto = Protocol(mu0=mu) if branch == "inverted" else None
+    cfg = make_config(arch, proto, mu0=float(mu), branch=BRANCHES.index(branch))
+    with translate_errors():
+        return core().equilibrium(cfg)
+
+
+def _mirror_score(vec, n_nodes):
+    """<v, P v>/<v, v> for the left-right mirror P (dx → −dx, dy → dy of the mirror node)."""
+    d = vec.reshape(n_nodes - 2, 2)
+    m = d[::-1].copy()
+    m[:, 0] *= -1
+    return float(np.sum(d * m) / np.sum(d * d))
+
+
+def modes(arch: ArchSpec, hessian_band, k: int = 6, *, t_star: float = 0.108) -> dict:
+    """Lowest ``k`` small-oscillation modes: ``K φ = ω² M φ`` with the lumped mass M = ρA ℓ I.
+
+    Returns ``omega`` (rad per L²√(ρA/B)), ``period`` (t* units), ``symmetry`` (+1 symmetric,
+    −1 antisymmetric under the left-right mirror; intermediate for δα̂ ≠ 0) and ``vectors``.
+    """
+    from scipy.linalg import eig_banded
+
+    ell = 1.0 / (arch.n_nodes - 1)
+    w, v = eig_banded(np.asarray(hessian_band) / ell, select="i", select_range=(0, k - 1))
+    if np.any(w <= 0):
+        om = np.sqrt(np.clip(w, 0, None))
+    else:
+        om = np.sqrt(w)
+    sym = np.array([_mirror_score(v[:, j], arch.n_nodes) for j in range(v.shape[1])])
+    with np.errstate(divide="ignore"):
+        period = np.where(om > 0, 2 * np.pi / np.where(om > 0, om, 1.0) / t_star, np.inf)
+    return {"eigenvalues": w, "omega": om, "period": period, "symmetry": sym, "vectors": v}
+
+
+def antisymmetric_period(arch: ArchSpec, mu0: float, t_star: float) -> float:
+    """Period (t* units) of the lowest antisymmetric mode of the inverted state at μ0."""
+    eq = equilibrium(arch, mu0)
+    md = modes(arch, eq["hessian_band"], k=4, t_star=t_star)
+    j = int(np.argmin(md["symmetry"]))
+    return float(md["period"][j])
+
+
+def run(arch: ArchSpec, protocol: Protocol, *, record_every: int = 1) -> RodResult:
+    """Run one experiment: the inverted state at μ0, then unloading through the snap.
+
+    The whole time loop runs in C++ with the GIL released. Raises :class:`ParameterError` for
+    bad input (also caught in C++) and :class:`RodSolverError` if the solver fails or the arch
+    does not snap before ``protocol.t_max``.
+    """
+    if not isinstance(arch, ArchSpec) or not isinstance(protocol, Protocol):
+        raise ParameterError("run(arch, protocol) needs an ArchSpec and a Protocol")
+    p = protocol
+    ts = p.t_star
+    t_max = p.t_max
+    if t_max is None:
+        t_max = p.t_hold + p.t_ramp + max(p.mu0 - 0.15, 0.05) / p.rate + p.t_after + 2.0
+    t_after = p.t_after if p.window == "through-snap" else 0.0
+    cfg = make_config(
+        arch, p, t_end=t_max * ts, t_after_snap=t_after * ts, record_every=int(record_every)
+    )
+    with translate_errors():
+        r = core().run_arch(cfg)
+    t = r["t"] / ts
+    if not r["snapped"]:
+        raise RodSolverError(
+            f"the arch did not snap through before t = {t_max:g} t* (mu = {r['mu'][-1]:.4g}); "
+            "increase t_max"
+        )
+    t_snap = r["t_snap"] / ts
+    mu_snap = float(np.interp(t_snap, t, r["mu"]))
+    window = (0.0, t_snap + t_after)
+    if t[-1] < window[1] - 1e-9:
+        raise RodSolverError("the run ended before the end of the window; increase t_max")
+    t_m, th_max, th_signed = abs_max(t, r["theta"], *window)
+    t_p = p.pulse_end
+    w_osc = p.theta_osc_window
+    if w_osc is None:
+        w_osc = antisymmetric_period(arch, p.mu0, ts)
+    w_end = min(t_p + w_osc, t_snap)
+    theta_osc = half_peak_to_peak(t, r["theta"], t_p, w_end) if w_end > t_p else 0.0
+    amplification = th_max / theta_osc if theta_osc > 1e-12 else None
+    growth = th_max / arch.delta_alpha if arch.dalpha != 0.0 else None
+    for name in ("theta", "h", "e_kin", "e_bend", "e_stretch"):
+        if not np.all(np.isfinite(r[name])):  # pragma: no cover - guarded in C++
+            raise RodSolverError(f"non-finite {name} in the rod solution")
+    stats = {
+        "steps": int(r["steps"]),
+        "rejected_steps": int(r["rejected"]),
+        "newton_iterations": int(r["newton_iterations"]),
+        "min_dt": float(r["min_dt"] / ts),
+        "static_iterations": int(r["static_iterations"]),
+    }
+    return RodResult(
+        t=t,
+        mu=r["mu"],
+        theta=r["theta"],
+        h=r["h"],
+        e_kin=r["e_kin"],
+        e_bend=r["e_bend"],
+        e_stretch=r["e_stretch"],
+        work=r["work"],
+        shapes=r["shapes"],
+        shape_t=r["shape_t"] / ts,
+        q0=r["q0"],
+        static_residual=float(r["static_residual"]),
+        theta0=float(r["theta0"]),
+        h0=float(r["h0"]),
+        t_snap=float(t_snap),
+        mu_snap=mu_snap,
+        theta_max=th_max,
+        t_theta_max=t_m,
+        theta_max_signed=th_signed,
+        theta_osc=float(theta_osc),
+        amplification=amplification,
+        growth=growth,
+        window=window,
+        arch=arch,
+        protocol=p,
+        stats=stats,
+    )
+
+
+def inverted_branch(arch: ArchSpec, mus) -> dict:
+    """Continuation of the inverted (symmetric for δα̂ = 0) equilibria through ``mus`` (in
+    the given order); returns the converged prefix (``mu``, ``q``, ``h``, ``theta``,
+    ``residual``, ``negative_eigenvalues``)."""
+    cfg = make_config(arch, None, mu0=float(mus[0]), branch=0)
+    with translate_errors():
+        return core().equilibrium_path(cfg, [float(m) for m in mus])
+
+
+def _lowest_eigenvalue(arch, mu, q):
+    from scipy.linalg import eig_banded
+
+    rc = core()
+    rod = rc.Rod(
+        arch.n_nodes,
+        arch.extensibility,
+        arch.alpha * (1 + arch.dalpha / 2),
+        -arch.alpha * (1 - arch.dalpha / 2),
+    )
+    dl = arch.alpha**2 * mu
+    rod.set_ends(dl / 2, 0.0, 1 - dl / 2, 0.0)
+    return float(
+        eig_banded(rod.hessian_band(q), eigvals_only=True, select="i", select_range=(0, 0))[0]
+    )
+
+
+def critical_mu(arch: ArchSpec, *, mu_start: float = 0.30, xtol: float = 1e-9) -> float:
+    """μ_c: where the lowest Hessian eigenvalue of the inverted branch crosses zero (root by
+    Brent's method along the continuation; the mode is antisymmetric for δα̂ = 0)."""
+    from scipy.optimize import brentq
+
+    path = inverted_branch(arch, np.linspace(mu_start, 0.2, 201))
+    mus, qs = path["mu"], path["q"]
+    lam = np.array([_lowest_eigenvalue(arch, m, q) for m, q in zip(mus, qs, strict=True)])
+    neg = np.nonzero(lam < 0)[0]
+    if neg.size == 0 or neg[0] == 0:
+        raise RodSolverError("no loss of stability found on the inverted branch")
+    i = int(neg[0])
+    q_ref = qs[i - 1]
+
+    def f(mu):
+        p = core().equilibrium_path(
+            make_config(arch, None, mu0=float(mu)), [float(mu)], list(q_ref)
+        )
+        if p["q"].shape[0] == 0:
+            raise RodSolverError(f"continuation failed at mu = {mu}")
+        return _lowest_eigenvalue(arch, mu, p["q"][0])
+
+    return float(brentq(f, mus[i], mus[i - 1], xtol=xtol))
+
+
+def _same_branch(arch, th_new, th_old):
+    # For δα̂ = 0 the branch is the symmetric one (θ = 0 up to round-off): Newton past the fold
+    # can land on the nearby asymmetric saddles, which have h < 0 too. For δα̂ ≠ 0 require the
+    # midpoint angle to move continuously (|Δθ| < 0.02 α per continuation step).
+    if arch.dalpha == 0.0:
+        return abs(th_new) < 1e-8 * arch.alpha
+    return abs(th_new - th_old) < 0.02 * arch.alpha
+
+
+def fold_mu(arch: ArchSpec, *, mu_start: float = 0.30, xtol: float = 1e-7) -> float:
+    """μ*: the smallest μ with an inverted equilibrium on the branch continued from μ_start
+    (bisection on the existence of a Newton solution continued from the neighbouring state;
+    for δα̂ = 0 the symmetric branch)."""
+    path = inverted_branch(arch, np.linspace(mu_start, 0.2, 201))
+    mus, qs = path["mu"], path["q"]
+    ok = [0]
+    for j in range(1, len(mus)):
+        if not _same_branch(arch, path["theta"][j], path["theta"][j - 1]):
+            break
+        ok.append(j)
+    mus, qs, ths = mus[: len(ok)], qs[: len(ok)], path["theta"][: len(ok)]
+    hi, q_hi, th_hi = float(mus[-1]), qs[-1], ths[-1]
+    step = float(mus[0] - mus[1]) if len(mus) > 1 else 1e-3
+    rc = core()
+    while step > xtol:  # adaptive continuation: halve the step whenever Newton fails
+        mid = hi - step
+        p = rc.equilibrium_path(make_config(arch, None, mu0=hi), [mid], list(q_hi))
+        if p["q"].shape[0] == 1 and _same_branch(arch, p["theta"][0], th_hi):
+            hi, q_hi, th_hi = mid, p["q"][0], p["theta"][0]
+        else:
+            step *= 0.5
+    return float(hi)

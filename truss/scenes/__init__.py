@@ -1,0 +1,152 @@
+"""Declarative scenes: one TOML file configures one scenario of the main job.
+
+A scene has a ``[scene]`` table (``name``, ``description``), a ``[model]`` table with the truss
+parameters shared by every part, and one table per part of the report (``[dynamics]``,
+``[asymptotics]``, ``[rod]``), each with an optional ``enabled = true|false``. Every key is
+checked: an unknown key, a wrong type or a value out of range is a
+:class:`~truss.ParameterError` naming ``section.key`` and the allowed range.
+
+The shipped default scene is ``default`` (``truss/scenes/default.toml``).
+"""
+
+from __future__ import annotations
+
+import importlib
+import pathlib
+import re
+import tomllib
+from dataclasses import dataclass, field
+
+from .._validate import ParameterError, as_positive
+
+__all__ = ["Scene", "load_scene", "shipped_scenes", "SECTION_PROVIDERS"]
+
+_HERE = pathlib.Path(__file__).resolve().parent
+
+#: Report sections, in report order, and the module that validates and writes each.
+SECTION_PROVIDERS: dict[str, str] = {
+    "dynamics": "truss.dynamics",
+    "asymptotics": "asymptotics",
+    "rod": "truss.rod",
+}
+
+#: Truss parameters shared by every section (dimensionless; see :mod:`truss.symbolic`).
+MODEL_DEFAULTS = {"beta": 0.110, "l0c": 0.655, "t_osc": 9.477}
+
+_NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A validated scene.
+
+    Attributes
+    ----------
+    name : str
+        Short name, used for the default output folder ``results/<name>``.
+    description : str
+        Free text.
+    source : pathlib.Path or None
+        The file the scene was read from.
+    model : dict
+        ``beta`` (bending-to-stretching ratio β, dimensionless), ``l0c`` (L0C, dimensionless),
+        ``t_osc`` (the time unit of the paper's rates, in natural time units α√(k/m)·t).
+    sections : dict
+        Validated tables of the enabled report sections, in report order.
+    """
+
+    name: str
+    description: str
+    source: pathlib.Path | None
+    model: dict
+    sections: dict = field(default_factory=dict)
+
+
+def shipped_scenes() -> dict[str, pathlib.Path]:
+    """Return the scenes shipped with the package, by name."""
+    return {p.stem: p for p in sorted(_HERE.glob("*.toml"))}
+
+
+def _check_keys(table: dict, allowed, prefix: str) -> None:
+    for key in table:
+        if key not in allowed:
+            raise ParameterError(
+                f"{prefix}.{key} is not a known key (allowed: {', '.join(sorted(allowed))})"
+            )
+
+
+def _validate_model(table) -> dict:
+    if not isinstance(table, dict):
+        raise ParameterError("model must be a table")
+    _check_keys(table, MODEL_DEFAULTS, "model")
+    model = dict(MODEL_DEFAULTS)
+    for key, value in table.items():
+        model[key] = as_positive(f"model.{key}", value)
+    return model
+
+
+def load_scene(source: str | pathlib.Path = "default") -> Scene:
+    """Read and validate a scene.
+
+    Parameters
+    ----------
+    source : str or path-like
+        The name of a shipped scene (see :func:`shipped_scenes`) or the path of a TOML file.
+
+    Returns
+    -------
+    Scene
+
+    Raises
+    ------
+    ParameterError
+        If the file is missing or is not valid TOML, or any key or value is invalid; the message
+        names the file and ``section.key``.
+    """
+    shipped = shipped_scenes()
+    path = shipped.get(str(source)) if str(source) in shipped else pathlib.Path(source)
+    if not path.is_file():
+        raise ParameterError(
+            f"scene must be the path of a TOML file or one of {', '.join(map(repr, shipped))} "
+            f"(got {str(source)!r})"
+        )
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ParameterError(f"scene file {path} is not valid TOML: {exc}") from None
+    try:
+        return _validate(data, path)
+    except ParameterError as exc:
+        raise ParameterError(f"{path.name}: {exc}") from None
+
+
+def _validate(data: dict, path: pathlib.Path | None) -> Scene:
+    _check_keys(data, {"scene", "model", *SECTION_PROVIDERS}, "scene file")
+    head = data.get("scene", {})
+    if not isinstance(head, dict):
+        raise ParameterError("scene must be a table")
+    _check_keys(head, {"name", "description"}, "scene")
+    name = head.get("name", path.stem if path else "scene")
+    if not isinstance(name, str) or not _NAME_RE.match(name):
+        raise ParameterError(
+            "scene.name must be 1-64 characters of letters, digits, '_', '-', '.' "
+            f"(got {name!r})"
+        )
+    description = head.get("description", "")
+    if not isinstance(description, str):
+        raise ParameterError(f"scene.description must be a string (got {description!r})")
+    model = _validate_model(data.get("model", {}))
+    sections = {}
+    for key, module_name in SECTION_PROVIDERS.items():
+        table = data.get(key, {})
+        if not isinstance(table, dict):
+            raise ParameterError(f"{key} must be a table")
+        table = dict(table)
+        enabled = table.pop("enabled", True)
+        if not isinstance(enabled, bool):
+            raise ParameterError(f"{key}.enabled must be true or false (got {enabled!r})")
+        if not enabled:
+            continue
+        module = importlib.import_module(module_name)
+        sections[key] = module.validate_scene_section(table, key)
+    return Scene(name=name, description=description, source=path, model=model, sections=sections)

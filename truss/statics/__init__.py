@@ -1,0 +1,48 @@
+"""Statics of the truss: equilibria, stability, folds and branch points, small oscillations.
+
+Closed forms (in the coefficients a_i, b_i of the reduced energy) where they exist, and
+pseudo-arclength continuation of the generated models otherwise. μ and ψ are dimensionless;
+frequencies are per natural time ``t̂ = α √(k/m) t``; periods are given in natural time units
+and in units of ``t_osc`` (the paper's time ``t̃ = t̂ / t_osc``).
+"""
+
+from ._api import (
+    CriticalPoints,
+    branch,
+    calibrate,
+    critical_points,
+    equilibrium,
+    from_reduced,
+    imperfect_fold,
+    natural_period,
+    oscillation_periods,
+    to_reduced,
+)
+from ._closed_form import fold_closed_form, pitchfork_closed_form, symmetric_equilibria
+from ._continuation import Branch, SpecialPoint, continue_branch
+from ._equilibrium import Equilibrium, Mode
+from ._models import MODELS, coefficients, load
+
+__all__ = [
+    "MODELS",
+    "Branch",
+    "CriticalPoints",
+    "Equilibrium",
+    "Mode",
+    "SpecialPoint",
+    "branch",
+    "calibrate",
+    "coefficients",
+    "continue_branch",
+    "critical_points",
+    "equilibrium",
+    "fold_closed_form",
+    "from_reduced",
+    "imperfect_fold",
+    "load",
+    "natural_period",
+    "oscillation_periods",
+    "pitchfork_closed_form",
+    "symmetric_equilibria",
+    "to_reduced",
+]

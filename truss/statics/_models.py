@@ -1,0 +1,85 @@
+"""Access to the generated model modules and their parameter vectors.
+
+The equations of motion are never re-typed here: every numerical statement about a model goes
+through the generated module (``truss._generated.<name>``, loaded by
+:func:`truss.codegen.load_model`).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+from .._validate import ParameterError, as_choice, as_finite, as_positive
+
+__all__ = [
+    "MODELS",
+    "REDUCED_MODELS",
+    "load",
+    "coefficients",
+    "param_vector",
+    "is_reduced",
+]
+
+#: Model levels: the paper's linear-in-ψ_A equations, the full quartic reduced model, the exact
+#: finite-α truss.
+MODELS: tuple[str, ...] = ("linear", "quartic", "exact")
+REDUCED_MODELS: tuple[str, ...] = ("linear", "quartic")
+
+
+def load(name: str):
+    """Return the generated module of the model level ``name`` (``"linear"``, ``"quartic"``,
+    ``"exact"``), via :func:`truss.codegen.load_model`."""
+    as_choice("model", name, MODELS)
+    from ..codegen import load_model
+
+    return load_model(name)
+
+
+def is_reduced(name: str) -> bool:
+    """True for the reduced (ψ_S, ψ_A) models."""
+    return name in REDUCED_MODELS
+
+
+@lru_cache(maxsize=256)
+def _coefficients(beta: float, l0c: float) -> dict:
+    from ..codegen import load_coefficients
+
+    mod = load_coefficients()
+    return {k: float(v) for k, v in mod.coefficients(beta, l0c).items()}
+
+
+def coefficients(beta: float = 0.110, l0c: float = 0.655) -> dict:
+    """Coefficients a0..a4, b1..b4 of the reduced energy (generated from the symbolic layer).
+
+    Parameters
+    ----------
+    beta, l0c : float
+        β (bending-to-stretching ratio) and L0C (dimensionless), both > 0.
+    """
+    beta = as_positive("beta", beta)
+    l0c = as_positive("l0c", l0c)
+    return dict(_coefficients(beta, l0c))
+
+
+def param_vector(
+    model: str, *, mu: float, dalpha: float, beta: float, l0c: float, alpha: float | None
+) -> tuple:
+    """The parameter tuple of a generated model in its ``PARAMS`` order.
+
+    ``alpha`` (the clamp angle in radians) is required by, and only by, the exact model.
+    """
+    mod = load(model)
+    values = {
+        "mu": as_finite("mu", mu),
+        "dalpha": as_finite("dalpha", dalpha),
+        "beta": as_positive("beta", beta),
+        "l0c": as_positive("l0c", l0c),
+    }
+    if "alpha" in mod.PARAMS:
+        if alpha is None:
+            raise ParameterError("alpha (clamp angle, radians) is required by the exact model")
+        values["alpha"] = as_positive("alpha", alpha)
+    try:
+        return tuple(values[p] for p in mod.PARAMS)
+    except KeyError as exc:  # pragma: no cover - contract violation by the generated code
+        raise RuntimeError(f"generated model {model!r} has an unknown parameter {exc}") from None

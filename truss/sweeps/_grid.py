@@ -1,0 +1,66 @@
+"""Parsing and validation of sweep grids (one 1-D axis per swept parameter)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._validate import ParameterError, as_finite, as_int_in_range
+
+__all__ = ["parse_grid", "as_axis", "phase_grid"]
+
+
+def parse_grid(text: str, name: str) -> np.ndarray:
+    """Parse a grid specification.
+
+    Accepted forms: a comma-separated list ``"0.1,0.5,1"``; a linear range ``"lo:hi:n"``; a
+    logarithmic range ``"lo:hi:n:log"`` (``lo, hi > 0``). ``n`` is the number of points,
+    end points included.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``name`` and the accepted forms.
+    """
+    forms = "a list 'a,b,c', a range 'lo:hi:n' or a log range 'lo:hi:n:log'"
+    text = str(text).strip()
+    if not text:
+        raise ParameterError(f"{name} must be {forms} (got an empty string)")
+    if ":" in text:
+        parts = text.split(":")
+        if len(parts) not in (3, 4) or (len(parts) == 4 and parts[3] not in ("log", "lin")):
+            raise ParameterError(f"{name} must be {forms} (got {text!r})")
+        lo = as_finite(f"{name} (range start)", parts[0])
+        hi = as_finite(f"{name} (range end)", parts[1])
+        n = as_int_in_range(f"{name} (number of points)", parts[2], 1, 10_000_000)
+        if len(parts) == 4 and parts[3] == "log":
+            if not (lo > 0 and hi > 0):
+                raise ParameterError(f"{name}: a log range needs lo, hi > 0 (got {text!r})")
+            return np.geomspace(lo, hi, n)
+        return np.linspace(lo, hi, n)
+    return np.array([as_finite(name, p) for p in text.split(",")], dtype=float)
+
+
+def as_axis(name: str, values, *, positive: bool = False, nonnegative: bool = False) -> np.ndarray:
+    """A validated 1-D float axis (scalars become length-1 axes; no duplicates, finite)."""
+    a = np.atleast_1d(np.asarray(values, dtype=float))
+    if a.ndim != 1 or a.size == 0:
+        raise ParameterError(f"{name} must be a scalar or a non-empty 1-D sequence")
+    if not np.all(np.isfinite(a)):
+        raise ParameterError(f"{name} must be finite (got {float(a[~np.isfinite(a)][0])!r})")
+    if positive and not np.all(a > 0):
+        raise ParameterError(f"{name} must be a finite number > 0 (got {float(a[~(a > 0)][0])!r})")
+    if nonnegative and not np.all(a >= 0):
+        raise ParameterError(
+            f"{name} must be a finite number >= 0 (got {float(a[~(a >= 0)][0])!r})"
+        )
+    if np.unique(a).size != a.size:
+        raise ParameterError(f"{name} must not contain duplicate values")
+    return a
+
+
+def phase_grid(nphase: int) -> np.ndarray:
+    """``nphase`` equally spaced phases in ``[0, 2π)`` (radians)."""
+    nphase = as_int_in_range("nphase", nphase, 1, 1_000_000)
+    return np.linspace(0.0, 2.0 * math.pi, nphase, endpoint=False)
