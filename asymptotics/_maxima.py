@@ -136,11 +136,13 @@ def phase_optimal_max(
 
 
 def envelope(sol: CriticalSolution, taus):
-    """Envelope of |φ_osc| from the Milne-type modulus of the outgoing/incoming basis function.
+    """Envelopes of |φ_osc| from the modulus of the incoming/outgoing basis function.
 
-    For τ ≥ 0, φ_osc = 2 Re(C₊ u1) with u1 = D_{−1/2}((1+i)τ) ~ ((1+i)τ)^{−1/2} e^{−iτ²/2}, so
-    |φ_osc| ≤ 2|C₊||u1(τ)| with equality at the crests; for τ < 0 the same with u2 (C₋). Here
-    C₊ = W{φ, ū1}/W{u1, ū1}; both envelopes are returned on the whole grid (float64 arrays).
+    φ_osc is real, so φ_osc = 2 Re(C₊ u1) = 2 Re(C₋ u2) exactly, with C₊ = W{φ, ū1}/W{u1, ū1}
+    (likewise C₋). Hence |φ_osc| ≤ E₊ = 2|C₊||u1(τ)| and |φ_osc| ≤ E₋ = 2|C₋||u2(τ)| for every
+    τ. For τ ≫ 1, u1 ~ ((1+i)τ)^{−1/2} e^{−iτ²/2} is a pure outgoing wave and E₊ touches |φ_osc|
+    at the crests (the envelope); for τ ≪ −1 the same holds for E₋. Near the turning point τ = 0
+    both are only bounds. Returns (E₋, E₊) as float64 arrays on ``taus``.
     """
     from . import _basis
 

@@ -97,7 +97,7 @@ def write_report_section(config: dict, outdir: pathlib.Path) -> dict:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ._maxima import temporal_max
+    from ._maxima import envelope, temporal_max
     from ._scaling import CriticalEquation
     from ._solution import CriticalSolution
     from ._study import max_psi_vs_gamma, maxima_vs_tau_i
@@ -148,6 +148,14 @@ def write_report_section(config: dict, outdir: pathlib.Path) -> dict:
             ax.plot(taus, phi_da + g * phi_osc, lw=1, label=rf"$\tilde\psi_A$, $\gamma={g:g}$")
             m = temporal_max(sol, "psi", gamma=g, tau_end=tau_end)
             ax.plot([m.tau], [m.value], "kx")
+    env_t = np.linspace(-ti_fig, tau_end, 200)
+    em, ep = envelope(sol, env_t)
+    # the incoming/outgoing-wave envelopes are tight only away from the turning point τ = 0
+    env = np.where(env_t < -1.0, em, np.where(env_t > 1.0, ep, np.nan))
+    ax.plot(
+        env_t, env, color="lightcoral", lw=0.6, label=r"envelope of $|\phi_{osc}|$ ($|\tau|>1$)"
+    )
+    ax.plot(env_t, -env, color="lightcoral", lw=0.6)
     ax.plot([da.tau], [da.value], "ko")
     ax.plot([osc.tau], [float(sol.phi_osc(osc.tau))], "o", color="lightcoral")
     ax.set_xlabel(r"$\tau$ (critical-equation time)")
@@ -158,12 +166,15 @@ def write_report_section(config: dict, outdir: pathlib.Path) -> dict:
     fig.savefig(outdir / "asymptotics_solutions.png", dpi=120)
     plt.close(fig)
     files.append("asymptotics_solutions.png")
+    env_at = envelope(sol, [osc.tau])
     summary.update(
-        tau_i=cfg["tau_i"],
+        tau_i_figure=ti_fig,
         argmax_phi_da=da.tau,
         max_phi_da=da.value,
         argmax_phi_osc=osc.tau,
         max_abs_phi_osc=osc.value,
+        envelope_phi_osc_start=float(em[0]),
+        envelope_phi_osc_at_argmax=float((env_at[1] if osc.tau >= 0 else env_at[0])[0]),
     )
 
     # 2. tau_i dependence, both conventions

@@ -109,15 +109,23 @@ class CriticalSolution:
     basis : {"d", "real"}
         Homogeneous basis used: D_{−1/2}((±1+i)τ) (default, Appendix A) or the real ₀F₁ basis.
     initial : (float, float), optional
-        Explicit data (φ_δα̂(−τ_i), φ_δα̂'(−τ_i)); overrides ``convention`` (then "custom").
+        Explicit data (φ_δα̂(−τ_i), φ_δα̂'(−τ_i)) (floats or mpmath numbers, kept exactly);
+        overrides ``convention`` (then "custom").
     """
 
     def __init__(self, c, tau_i, *, convention="consistent", digits=30, basis="d", initial=None):
         self.c = _as_c(c)
         self.tau_i = as_positive("tau_i", tau_i)
         if initial is not None:
-            y0, dy0 = (as_finite("initial[0]", initial[0]), as_finite("initial[1]", initial[1]))
-            self._initial = (y0, dy0)
+            vals = []
+            for k, v in enumerate(initial):
+                if isinstance(v, mp.mpf) and mp.isfinite(v):
+                    vals.append(v)  # keep arbitrary-precision data exact
+                else:
+                    vals.append(as_finite(f"initial[{k}]", v))
+            if len(vals) != 2:
+                raise ParameterError(f"initial must be a pair (value, slope) (got {initial!r})")
+            self._initial = tuple(vals)
             convention = "custom"
         else:
             self._initial = None
@@ -216,15 +224,42 @@ class CriticalSolution:
         """ψ̃(τ) = φ_δα̂ + γ φ_osc (or its derivative)."""
         return self.value("psi", tau, gamma=gamma, derivative=derivative)
 
-    def evaluate(self, taus, which: str = "psi", *, gamma=0, derivative=False) -> np.ndarray:
-        """Evaluate on a grid of τ (float64 result; each point at its own precision)."""
+    def evaluate(
+        self, taus, which: str = "psi", *, gamma=0, derivative=False, method="closed"
+    ) -> np.ndarray:
+        """Evaluate on a grid of τ (float64 result).
+
+        ``method="closed"`` evaluates the closed form at every point, each at its own precision
+        :meth:`eval_dps`. ``method="ode"`` integrates the equation once with mpmath's Taylor
+        method (``odefun``) at ``digits + 10`` digits from the closed form's data at −τ_i and
+        samples it (no cancellation: the Taylor steps are local); points must be ≥ −τ_i.
+        """
+        which = as_choice("which", which, _WHICH)
+        method = as_choice("method", method, ("closed", "ode"))
+        g = as_finite("gamma", gamma)
         taus = np.asarray(taus, dtype=float)
         if not np.all(np.isfinite(taus)):
             raise ParameterError("taus must be finite numbers")
-        flat = [
-            float(self.value(which, t, gamma=gamma, derivative=derivative)) for t in taus.ravel()
-        ]
-        return np.array(flat).reshape(taus.shape)
+        if method == "closed":
+            flat = [
+                float(self.value(which, t, gamma=g, derivative=derivative)) for t in taus.ravel()
+            ]
+            return np.array(flat).reshape(taus.shape)
+        from ._ode import solve_mpmath
+
+        if taus.size and taus.min() < -self.tau_i:
+            raise ParameterError(f"taus must be >= -tau_i = {-self.tau_i:g} for method='ode'")
+        wd, wo = {"phi_da": (1, 0), "phi_osc": (0, 1), "psi": (1, g)}[which]
+        with mp.workdps(self.coef_dps):
+            y0 = wd * self.y0 + wo
+            dy0 = wd * self.dy0
+        f = solve_mpmath(wd * self.c, self.tau0, y0, dy0, dps=self.digits + 10)
+        k = 1 if derivative else 0
+        order = np.argsort(taus.ravel())
+        out = np.empty(taus.size)
+        for i in order:
+            out[i] = float(f(taus.ravel()[i])[k])
+        return out.reshape(taus.shape)
 
     def residual(self, which: str, tau, *, gamma=0):
         """ODE residual ψ'' + τ²ψ − c_eff of the closed form at τ (ψ'' by mpmath ``diff``)."""

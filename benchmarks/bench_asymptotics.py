@@ -6,7 +6,8 @@ Measures (medians of repeated runs, side by side in the same process):
   the real ₀F₁/₁F₂ basis), at small |τ| and at τ = −τ_i;
 * building the solution (coefficients A, B at −τ_i);
 * a grid of 1,000 τ values on [−τ_i, 3]: closed form per point (each at its own precision),
-  mpmath's Taylor ODE integrator (odefun) sampled on the grid, SciPy DOP853 (float64, dense).
+  one pass of mpmath's Taylor ODE integrator (``evaluate(method="ode")``, 16 + 10 digits)
+  sampled on the grid, SciPy DOP853 (float64, dense output).
 
 Run: ``PYTHONPATH=. python benchmarks/bench_asymptotics.py [--quick] [--json]``.
 """
@@ -37,7 +38,7 @@ def main(argv=None):
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
     args = parser.parse_args(argv)
 
-    from asymptotics import CriticalSolution, solve_dop853, solve_mpmath
+    from asymptotics import CriticalSolution, solve_dop853
 
     c = 0.385  # any positive c: the cost does not depend on it
     gamma = 0.5
@@ -74,12 +75,14 @@ def main(argv=None):
         sol = CriticalSolution(c, tau_i, digits=16, basis="real")
         y0, dy0 = float(sol.y0) + gamma, float(sol.dy0)
 
-        def ode_mp():
-            f = solve_mpmath(c, sol.tau0, y0, dy0, dps=20)
-            return [f(x)[0] for x in grid]
-
         grid_rows.append(
-            dict(route="mpmath odefun, 20 digits", tau_i=tau_i, grid_s=_median_time(ode_mp, 1))
+            dict(
+                route="closed-form data + mpmath odefun (26 digits)",
+                tau_i=tau_i,
+                grid_s=_median_time(
+                    lambda: sol.evaluate(grid, "psi", gamma=gamma, method="ode"), 1
+                ),
+            )
         )
 
         def ode_f64():

@@ -6,9 +6,14 @@ source tree set ``PYTHONPATH=.`` after building the extensions in place
 """
 
 import os
+import tempfile
 
 import numpy as np
 import pytest
+
+# Keep the test session away from the user's derivation cache (~/.cache/vmtruss): a cold
+# derivation costs about 1.5 s, and tests must not depend on what an earlier run left there.
+os.environ.setdefault("VMTRUSS_CACHE_DIR", tempfile.mkdtemp(prefix="vmtruss-test-cache-"))
 
 # Keep hypothesis runs bounded and reproducible in CI.
 try:

@@ -104,3 +104,17 @@ def test_local_quadratic_approximation_of_f_is_tangent_at_t_star():
     ratio = np.abs(q["error"][near]) / np.abs(q["tau"][near]) ** 3
     assert np.max(ratio) < 10  # bounded third-order remainder
     assert np.min(np.abs(q["q_exact"])) < 1e-5
+
+
+def test_critical_equation_from_truss_units_agree():
+    # The same physical instant maps to the same τ whether D1 reports times per t_osc or per
+    # natural time; c = a0 t_osc/√κ (t_osc units) is unit-independent.
+    pytest.importorskip("truss.dynamics")
+    from asymptotics import CriticalEquation
+
+    a = CriticalEquation.from_truss(protocol="slow-manifold", time_unit="t_osc")
+    b = CriticalEquation.from_truss(protocol="slow-manifold", time_unit="natural")
+    assert a.source == "truss" and abs(a.c - b.c) < 1e-12
+    t_tosc = a.t_star + 0.3
+    assert abs(a.tau_of_time(t_tosc) - b.tau_of_time(t_tosc * a.t_osc)) < 1e-9
+    assert abs(a.c_from_a0(0.11 / 3) - a.c) < 1e-12 and abs(b.c_from_a0(0.11 / 3) - b.c) < 1e-12

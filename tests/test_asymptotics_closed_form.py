@@ -225,3 +225,30 @@ def test_bad_input():
         CriticalSolution(C, 1.0, convention="other")
     with pytest.raises(ParameterError, match="c "):
         CriticalSolution(-1.0, 1.0)
+
+
+def test_grid_evaluation_methods_agree():
+    # The per-point closed form and the single Taylor-ODE pass (method="ode") on one grid:
+    # both carry ≥ 16 digits, so float64 results agree to a few ulps of O(1) values.
+    sol = CriticalSolution(C, 6.0, digits=16, basis="real")
+    grid = np.linspace(-6.0, 3.0, 40)
+    a = sol.evaluate(grid, "psi", gamma=0.4)
+    b = sol.evaluate(grid, "psi", gamma=0.4, method="ode")
+    assert np.max(np.abs(a - b)) < 1e-14
+    with pytest.raises(ParameterError, match="tau_i"):
+        sol.evaluate([-7.0], method="ode")
+
+
+def test_slow_solution_from_series_matching():
+    # Independent construction of the τ_i → ∞ limit: start the exact solution at τ = −12 from the
+    # optimally truncated series (error ~1e-31) and compare with the closed-form slow solution
+    # S = P + c(s0 e + s1 o) near the peak; the free oscillation left by the series error
+    # grows at most like √(12/|τ|), so 1e-28 is safe.
+    with mp.workdps(50):
+        v, dv, err = slow_series(-12, C)
+    assert err < 1e-30
+    matched = CriticalSolution(C, 12.0, digits=32, initial=(v, dv))
+    slow = CriticalSolution(C, 12.0, digits=32, convention="slow")
+    for t in (-3.0, 0.0, 1.4035, 3.0):
+        with mp.workdps(40):
+            assert abs(matched.phi_da(t) - slow.phi_da(t)) < 1e-28

@@ -190,15 +190,64 @@ def test_exact_conversions_round_trip(rng):
         np.testing.assert_allclose(back[4:6], [ws, wa], atol=1e-14 / al**2)
 
 
-def test_regeneration_is_byte_identical(tmp_path):
+def test_regeneration_is_byte_identical(capsys):
+    from truss.codegen.__main__ import main as codegen_main
     from truss.codegen._generate import generated_files, repo_root
 
-    files = generated_files()
+    # `python -m truss.codegen --check` (cached derivation) finds every file up to date ...
+    assert codegen_main(["--check"]) == 0, capsys.readouterr().out
+    # ... and a cold derivation (no cache) generates byte-identical text
     root = repo_root()
-    for rel, text in files.items():
+    for rel, text in generated_files(cache=False).items():
         assert (root / rel).read_text(encoding="utf-8") == text, f"{rel} is out of date"
-    # a cold derivation (no cache) generates the same text as the cached one
-    assert generated_files(cache=False) == files
+
+
+@pytest.mark.parametrize("level", ["quartic", "exact"])
+def test_rhs_conserves_generated_energy(level, rng):
+    # d(T + U)/dt = grad_q U . v + grad_v T . a = 0 for the Lagrangian levels at fixed mu:
+    # ties rhs to the generated potential and kinetic energies (central differences, h = 1e-6:
+    # truncation ~1e-12 relative, round-off ~1e-10; tolerance 1e-7 of the largest term).
+    mod = load_model(level)
+    n = mod.NSTATE // 2
+    for _ in range(5):
+        y, p = _random_point(level, rng)
+        f = mod.rhs(0.0, y, *p)
+        terms = []
+        for i in range(mod.NSTATE):
+            h = 1e-6
+            yp, ym = y.copy(), y.copy()
+            yp[i] += h
+            ym[i] -= h
+            energy_p = mod.potential(yp, *p) + mod.kinetic(yp, *p)
+            energy_m = mod.potential(ym, *p) + mod.kinetic(ym, *p)
+            terms.append((energy_p - energy_m) / (2 * h) * f[i])
+        terms = np.array(terms)
+        assert abs(terms.sum()) < 1e-7 * np.max(np.abs(terms)), terms
+        assert np.max(np.abs(terms[:n])) > 0
+
+
+def test_linear_model_is_not_exactly_conservative():
+    # documented: dyn1B drops -b3 psi_S psi_A^2 / 2, so its "potential" is not conserved
+    mod = load_model("linear")
+    y, p = np.array([0.5, 0.4, 0.3, 0.2]), (0.3, 0.0, 0.11, 0.655)
+    f = mod.rhs(0.0, y, *p)
+    h = 1e-6
+    rate = 0.0
+    for i in range(4):
+        yp, ym = y.copy(), y.copy()
+        yp[i] += h
+        ym[i] -= h
+        de = (
+            mod.potential(yp, *p)
+            + mod.kinetic(yp, *p)
+            - mod.potential(ym, *p)
+            - mod.kinetic(ym, *p)
+        )
+        rate += de / (2 * h) * f[i]
+    c = load_coefficients().coefficients(0.11, 0.655)
+    # the missing power: -(b3 psi_S psi_A^2 / 2) * 2 * dpsi_S ... = b3 psi_S psi_A^2 dpsi_S
+    expected = c["b3"] * y[0] * y[1] ** 2 * y[2]
+    assert rate == pytest.approx(expected, rel=1e-6)
 
 
 def test_generated_modules_import_only_numpy_and_math():
@@ -287,3 +336,13 @@ def test_cpp_headers_match_python(tmp_path, rng):
     # same formulas, same operation order up to the compiler: agree to a few ulps of the
     # largest entry
     np.testing.assert_allclose(out, expected, rtol=1e-13, atol=1e-13 * np.max(np.abs(expected)))
+
+
+def test_generate_and_check_in_a_fresh_tree(tmp_path):
+    from truss.codegen import check, generate
+
+    written = generate(tmp_path)
+    rels = {p.relative_to(tmp_path).as_posix() for p in written}
+    assert {"truss/_generated/linear.py", "cpp/generated/exact.h"} <= rels
+    (tmp_path / "cpp/generated/linear.h").write_text("// edited by hand\n")
+    assert check(tmp_path) == ["cpp/generated/linear.h"]

@@ -100,3 +100,35 @@ def test_bad_input():
         critical_rate(bracket=(0.5, 1.0), rtol=1e-8, atol=1e-10)
     with pytest.raises(ParameterError, match="mu0"):
         critical_rate(mu0=float("nan"))
+
+
+def test_min_f_agrees_with_the_compiled_path(crit):
+    # independent implementation (C++ DOP853 + its own dense-output root finding of df/dt̂)
+    pytest.importorskip("truss._odecore")
+    from truss.dynamics import _fast
+
+    if "linear" not in _fast.available_models():
+        pytest.skip("fast path not compiled with the linear model")
+    for factor in (0.9, 1.0, 1.1):
+        e = _setup.make_experiment(
+            crit.rate_natural * factor,
+            mu0=0.35,
+            protocol="slow-manifold",
+            time_unit="natural",
+            window="to-snap",
+        )
+        ref, t_ref, _ = min_f(e, rtol=1e-12, atol=1e-14)
+        out = _fast.integrate_fast(
+            "linear",
+            _setup.initial_state(e),
+            e.params(e.mu0),
+            mu0=e.mu0,
+            rate_natural=e.rate_natural,
+            protocol="slow-manifold",
+            window="to-snap",
+            rtol=1e-12,
+            atol=1e-14,
+        )
+        # both at rtol 1e-12: min f (|f| ≲ 0.02) agrees to ~1e-11 absolute
+        assert out["f_min"] == pytest.approx(ref, abs=1e-10)
+        assert out["t_fmin"] == pytest.approx(t_ref, rel=1e-6)

@@ -194,3 +194,13 @@ def test_imperfect_start_beyond_its_fold_is_refused():
     assert mu_f > statics.critical_points().mu_c + 1e-3
     with pytest.raises(ParameterError, match="mu0|equilibrium"):
         simulate(0.1, mu0=0.5 * (mu_f + 0.2494), dalpha=0.05, model="quartic")
+
+
+def test_trajectory_refuses_times_outside_the_integration():
+    r = simulate(0.5, dalpha=1e-3)
+    t_end = r.window[1] * 9.477  # natural time
+    assert r.trajectory(t_end).shape == (4,)
+    with pytest.raises(ValueError, match="integrated interval"):
+        r.trajectory(1.01 * t_end)
+    with pytest.raises(ValueError, match="integrated interval"):
+        r.trajectory([-1.0, 0.0])

@@ -25,7 +25,14 @@ def test_validate_fills_defaults_and_names_bad_keys():
 
 def test_write_report_section(tmp_path):
     cfg = validate_scene_section(
-        {"n_rates": 3, "gamma": [0.0, 1.0], "nphase": 2, "method": "reference", "rtol": 1e-8},
+        {
+            "n_rates": 3,
+            "gamma": [0.0, 1.0],
+            "nphase": 2,
+            "method": "reference",
+            "rtol": 1e-8,
+            "critical_mu0": [0.35, 0.5],
+        },
         "dynamics",
     )
     cfg["model"] = {"beta": 0.110, "l0c": 0.655, "t_osc": 9.477}

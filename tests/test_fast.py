@@ -88,6 +88,7 @@ GRID = [
     dict(rate=0.1, dalpha=1e-3, gamma=10.0, protocol="slow-manifold"),
     dict(rate=0.1, dalpha=1e-3, gamma=10.0, protocol="ramp"),
     dict(rate=0.1, dalpha=1e-3, gamma=10.0, window="to-snap"),
+    dict(rate=0.1, dalpha=1e-2, gamma=1.0, model="exact", alpha=0.1),
 ]
 
 
@@ -316,3 +317,22 @@ def test_fast_trajectory_matches_reference_dense_output():
     err = np.abs(out["y"] - ref) / (ATOL + RTOL * scale)
     assert out["t"][-1] == out["window_end"]
     assert err.max() < 50, err.max()
+
+
+def test_error_in_max_psi_a_is_proportional_to_the_tolerance():
+    # Error-vs-tolerance check of the compiled path on the truss itself: the relative error of
+    # max|psi_A| (interior maximum: rate 0.05 per t_osc, phase 0.7) against a converged run
+    # (rtol 1e-13) stays below 10 rtol for rtol = 1e-7 .. 1e-11 (measured: 0.2 .. 2.5 rtol;
+    # DOP853's global error is not monotonic in rtol, so only a bound is meaningful), and the
+    # tightest tolerance is 1e3 times more accurate than the loosest.
+    exp = _setup.make_experiment(0.05, dalpha=1e-3, psi_a0=1e-3, phase=0.7)
+    y0, p = _setup.initial_state(exp), exp.params(exp.mu0)
+    kw = dict(mu0=exp.mu0, rate_natural=exp.rate_natural, t_osc=exp.t_osc, trajectory=False)
+    ref = integrate_fast("linear", y0, p, rtol=1e-13, atol=1e-16, **kw)
+    assert 0 < ref["t_max"] < ref["t_snap"]  # an interior extremum, not an end point
+    errs = []
+    for rtol in (1e-7, 1e-9, 1e-11):
+        out = integrate_fast("linear", y0, p, rtol=rtol, atol=1e-3 * rtol, **kw)
+        errs.append(abs(out["max_abs_psi_a"] - ref["max_abs_psi_a"]) / ref["max_abs_psi_a"])
+        assert errs[-1] < 10 * rtol, (rtol, errs[-1])
+    assert errs[-1] < 1e-3 * errs[0]

@@ -74,3 +74,18 @@ def test_cli_rod_json_keys():
     for key in ("theta_max", "theta_osc", "amplification", "growth", "mu_snap"):
         assert key in out
     assert out["growth"] == pytest.approx(out["theta_max"] / 0.01, rel=1e-12)  # δα = α δα̂ = 0.01
+
+
+def test_windows_are_nested():
+    from truss.rod import Protocol, run
+
+    arch = ArchSpec(n_nodes=31, dalpha=0.01)
+    res = {w: run(arch, Protocol(rate=0.25, window=w)) for w in ("to-snap", "snap", "through-snap")}
+    assert res["to-snap"].window[1] == pytest.approx(res["to-snap"].t_snap)
+    snap = res["snap"]
+    assert snap.t_snap < snap.window[1] < snap.t_snap + snap.protocol.t_after
+    # the end of the "snap" window is a local maximum of h
+    i = int(abs(snap.t - snap.window[1]).argmin())
+    assert snap.h[i] >= snap.h[i - 1] and snap.h[i] >= snap.h[i + 1]
+    # larger windows cannot have smaller maxima
+    assert res["to-snap"].theta_max <= snap.theta_max <= res["through-snap"].theta_max

@@ -99,14 +99,14 @@ def test_periods_closed_form_vs_generated_jacobian_and_t_osc():
 
 def test_imperfect_fold_symmetric_and_two_thirds_law():
     cp = statics.critical_points()
-    d = np.array([1e-4, 1e-3, 1e-2])
+    d = np.array([1e-6, 1e-5, 1e-4])
     mu_f = statics.imperfect_fold(d)
     assert np.allclose(statics.imperfect_fold(-d), mu_f, rtol=0, atol=1e-11)  # ±δα̂ symmetry
     assert np.all(mu_f > cp.mu_c)  # subcritical pitchfork: the imperfect state is lost earlier
-    # imperfect subcritical pitchfork: μ_fold − μ_c ∝ |δα̂|^{2/3} to leading order; the fitted
-    # slope over two decades carries the O(δα̂^{2/3}) correction, hence the 0.02 tolerance.
+    # imperfect subcritical pitchfork: μ_fold − μ_c ∝ |δα̂|^{2/3} to leading order, with a
+    # relative correction O(|δα̂|^{1/3}) (≈ 0.05 at 1e-4), so the fitted slope is 2/3 ± 0.005
     slope = np.polyfit(np.log(d), np.log(mu_f - cp.mu_c), 1)[0]
-    assert slope == pytest.approx(2 / 3, abs=0.02)
+    assert slope == pytest.approx(2 / 3, abs=0.005)
     # direct check of one fold: the equilibrium there has a zero eigenvalue
     br = statics.branch(0.3, mu_min=0.0, dalpha=1e-3, stop_at_fold=True, h_max=5e-3)
     f = [s for s in br.special if s.kind == "fold"][0]
@@ -166,3 +166,41 @@ def test_exact_truss_critical_points_converge_at_order_alpha_squared():
         d_fold.append(abs(got["fold"] - cp.mu_star))
     for d in (d_bp, d_fold):
         assert np.polyfit(np.log(alphas), np.log(d), 1)[0] == pytest.approx(2.0, abs=0.1)
+
+
+def test_closed_forms_in_beta_and_l0c(rng):
+    # The elimination cubic degenerates (a3 b3 = a4 b2); by hand / SymPy: ψ_c = -L(L+2)/4,
+    # μ_c = L²(L+2)/16 + 2β(L²+2L+2)/(L(L+2)²), ψ* = -(β/2)^{1/3},
+    # μ* = (4β + 3·2^{1/3}β^{2/3})/(2(L+2)). The pitchfork is on the inverted branch iff ψ_c < ψ*.
+    n_pitch = n_fold = 0
+    for beta, lc in zip(rng.uniform(0.05, 0.3, 12), rng.uniform(0.3, 1.5, 12), strict=True):
+        coef = statics.coefficients(beta, lc)
+        mu_s, psi_s = cf.fold_closed_form(coef)
+        assert psi_s == pytest.approx(-((beta / 2) ** (1 / 3)), rel=1e-13)
+        assert mu_s == pytest.approx(
+            (4 * beta + 3 * 2 ** (1 / 3) * beta ** (2 / 3)) / (2 * (lc + 2)), rel=1e-13
+        )
+        psi_c = -lc * (lc + 2) / 4
+        if psi_c < psi_s:
+            n_pitch += 1
+            mu_c, psi = cf.pitchfork_closed_form(coef)
+            assert psi == pytest.approx(psi_c, rel=1e-13)
+            mu_ref = lc**2 * (lc + 2) / 16 + 2 * beta * (lc**2 + 2 * lc + 2) / (lc * (lc + 2) ** 2)
+            assert mu_c == pytest.approx(mu_ref, rel=1e-13)
+            assert cf.loss_of_inverted_state(coef) == (mu_c, "pitchfork")
+        else:
+            n_fold += 1
+            with pytest.raises(cf.NoAsymmetricInstability):
+                cf.pitchfork_closed_form(coef)
+            assert cf.loss_of_inverted_state(coef) == (mu_s, "fold")
+    assert n_pitch and n_fold  # both regimes were exercised
+
+
+def test_fold_first_regime_by_continuation():
+    # β = 0.25, L0C = 0.36: ψ_c = -0.2124 > ψ* = -0.5, so the inverted branch reaches the fold
+    # with f > 0: continuation meets the fold first (a branch point only later, on the saddle)
+    cp = statics.critical_points(beta=0.25, l0c=0.36)
+    assert cp.mu_c is None and cp.loss == "fold"
+    br = statics.branch(cp.mu_star + 0.1, mu_min=0.2, beta=0.25, l0c=0.36)
+    assert br.special[0].kind == "fold"
+    assert br.special[0].mu == pytest.approx(cp.mu_star, abs=1e-10)

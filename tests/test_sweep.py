@@ -220,3 +220,15 @@ def test_cli_bad_input_is_one_line_exit_2(args, capsys):
     assert status == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "Traceback" not in err and err
+
+
+def test_time_unit_conversion_is_consistent():
+    # The same experiments with rates per natural time (R / t_osc) and per t_osc (R): identical
+    # physics; times differ by the factor t_osc (exact up to the rounding of R / t_osc).
+    kw = dict(phase=[0.0, 1.0], dalpha=1e-3, gamma=2.0, progress=False)
+    a = sweep([0.1, 0.4], **kw)
+    b = sweep(np.array([0.1, 0.4]) / 9.477, time_unit="natural", **kw)
+    np.testing.assert_allclose(b["max_abs_psi_a"], a["max_abs_psi_a"], rtol=1e-12)
+    np.testing.assert_allclose(b["t_snap"], a["t_snap"] * 9.477, rtol=1e-12)
+    assert b["rate"].attrs["units"] == "1/(natural time)"
+    assert b["t_snap"].attrs["units"] == "natural time"

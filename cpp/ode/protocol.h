@@ -236,7 +236,7 @@ class ProtocolRun {
       // 2. The part [lo, hi] of this step inside the window.
       const double lo = ta > w0 ? ta : w0;
       const double hi = tb < t_win ? tb : t_win;
-      if (hi >= lo && tb > w0) {
+      if (hi >= lo && tb >= w0) {
         double obs_lo[4], obs_hi[4];
         if (lo > ta) {  // the window starts inside this step: its start point is a candidate
           ode.prepare_dense();

@@ -118,6 +118,20 @@ def _run(args) -> int:
     da = temporal_max(sol, "phi_da", tau_end=args.tau_end)
     osc = temporal_max(sol, "phi_osc", tau_end=args.tau_end, absolute=True)
     psi = temporal_max(sol, "psi", gamma=args.gamma, tau_end=args.tau_end)
+    # confirmation at a second precision (digits + 10): the maxima's values must agree
+    hi = CriticalSolution(
+        eq.c, tau_i, convention=args.convention, digits=args.digits + 10, basis=args.basis
+    )
+    pairs = [
+        (sol.phi_da(da.tau), hi.phi_da(da.tau)),
+        (sol.phi_osc(osc.tau), hi.phi_osc(osc.tau)),
+        (sol.psi(psi.tau, args.gamma), hi.psi(psi.tau, args.gamma)),
+    ]
+    discrepancy = max(float(abs(a - b)) / max(1.0, float(abs(b))) for a, b in pairs)
+    if not discrepancy <= 10.0 ** (-args.digits):
+        raise ArithmeticError(
+            f"results at {args.digits} and {args.digits + 10} digits differ by {discrepancy:.3g}"
+        )
     out = {
         "tau_i": tau_i,
         "gamma": args.gamma,
@@ -136,6 +150,7 @@ def _run(args) -> int:
         "argmax_psi": psi.tau,
         "max_psi": psi.value,
         "max_is_interior": bool(psi.interior),
+        "confirm_discrepancy": discrepancy,
     }
     if eq.kappa is not None:
         out["kappa"] = eq.kappa

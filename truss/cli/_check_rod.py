@@ -63,6 +63,20 @@ def register(subparsers) -> None:
         default=2.0,
         help="rod precursor body force (B/L^3) for the amplification (default 2)",
     )
+    p.add_argument(
+        "--t-star",
+        type=positive("--t-star"),
+        default=0.108,
+        help="rod time unit of the rates, in L^2 sqrt(rhoA/B) (default 0.108, the paper's; "
+        "0.0544 is the rod's symmetric natural-state period, the mode t_osc measures)",
+    )
+    p.add_argument(
+        "--window",
+        choices=("to-snap", "snap", "through-snap"),
+        default="snap",
+        help="rod window of theta_max (default snap: up to the first maximum of h after the "
+        "snap; the truss uses through-snap unless to-snap is chosen)",
+    )
     p.add_argument("--model", choices=("linear", "quartic"), default="linear", help="truss model")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_main)
@@ -84,6 +98,8 @@ def _main(args) -> int:
             n_phase=args.n_phase,
             force=args.force,
             model=args.model,
+            t_star=args.t_star,
+            window=args.window,
         )
     except RodSolverError as exc:
         raise UserError(str(exc)) from None

@@ -69,7 +69,7 @@ def register(subparsers) -> None:
     )
     p.add_argument("--scheme", choices=("newmark", "implicit-euler"), default="newmark")
     p.add_argument("--dt", type=finite("--dt"), default=0.005, help="time step (t*; default 0.005)")
-    p.add_argument("--window", choices=("to-snap", "through-snap"), default="through-snap")
+    p.add_argument("--window", choices=("to-snap", "snap", "through-snap"), default="through-snap")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_main)
 

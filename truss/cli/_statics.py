@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ._args import finite, positive, print_json
+from ._args import finite, in_range, positive, print_json
 
 
 def register(subparsers) -> None:
@@ -41,6 +41,13 @@ def register(subparsers) -> None:
         action="store_true",
         help="also solve for the (beta, L0C) giving mu_c = 1/4 and mu* = 0.247",
     )
+    p.add_argument(
+        "--alpha",
+        type=in_range("--alpha", 0, 0.5, lo_open=True),
+        default=None,
+        help="also continue the exact finite-alpha truss at this clamp angle (radians) and "
+        "report its branch point and fold",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_main)
 
@@ -49,14 +56,19 @@ def _main(args) -> int:
     from .. import statics
 
     cp = statics.critical_points(beta=args.beta, l0c=args.l0c)
-    br = statics.branch(0.35, mu_min=0.2, model="quartic", beta=args.beta, l0c=args.l0c)
-    cont = {s.kind: s.mu for s in br.special}
+    mu_start = max(0.35, cp.mu_star + 0.1)
+    br = statics.branch(
+        mu_start, mu_min=min(0.2, cp.mu_star - 0.05), model="quartic", beta=args.beta, l0c=args.l0c
+    )
+    cont = _on_inverted_branch(br.special)
     periods = statics.oscillation_periods(
         args.mu, dalpha=args.dalpha, model="quartic", beta=args.beta, l0c=args.l0c, t_osc=args.t_osc
     )
     out = {
         "mu_c": cp.mu_c,
         "mu_star": cp.mu_star,
+        "loss_of_inverted_state": cp.loss,
+        "mu_loss": cp.mu_loss,
         "t_osc": cp.t_osc,
         "t_osc_definition": "period of the symmetric mode of the natural state at mu = 1/4, "
         "natural time units",
@@ -76,6 +88,21 @@ def _main(args) -> int:
         out["mu_fold_imperfect"] = float(
             statics.imperfect_fold(args.dalpha, beta=args.beta, l0c=args.l0c)
         )
+    if args.alpha is not None:
+        brx = statics.branch(
+            mu_start,
+            mu_min=min(0.2, cp.mu_star - 0.05),
+            model="exact",
+            alpha=args.alpha,
+            beta=args.beta,
+            l0c=args.l0c,
+        )
+        got = _on_inverted_branch(brx.special)
+        out["exact"] = {
+            "alpha": args.alpha,
+            "mu_c": got.get("branch-point"),
+            "mu_star": got.get("fold"),
+        }
     if args.calibrate:
         b, lc = statics.calibrate(0.25, 0.247, guess=(args.beta, args.l0c))
         out["calibrated"] = {"beta": b, "l0c": lc, "mu_c": 0.25, "mu_star": 0.247}
@@ -84,19 +111,26 @@ def _main(args) -> int:
         return 0
     print(f"beta = {args.beta:g}, L0C = {args.l0c:g}")
     print(
-        f"mu_c  = {cp.mu_c:.10f}  (psi_c = {cp.psi_c:.8f}; continuation "
-        f"{out['mu_c_continuation']:.10f})"
+        f"mu_c  = {_f(cp.mu_c, '.10f')}  (psi_c = {_f(cp.psi_c, '.8f')}; continuation "
+        f"{_f(out['mu_c_continuation'], '.10f')})"
     )
     print(
         f"mu*   = {cp.mu_star:.10f}  (psi* = {cp.psi_star:.8f}; continuation "
-        f"{out['mu_star_continuation']:.10f})"
+        f"{_f(out['mu_star_continuation'], '.10f')})"
     )
+    print(f"the inverted state is lost at mu = {cp.mu_loss:.10f} ({cp.loss})")
     print(
         f"t_osc = {cp.t_osc:.6f} natural time units (symmetric mode, natural state, mu = 1/4;"
-        f" at mu_c: {cp.t_osc_at_mu_c:.6f})"
+        f" at mu_c: {_f(cp.t_osc_at_mu_c, '.6f')})"
     )
     if "mu_fold_imperfect" in out:
         print(f"imperfect fold at dalpha = {args.dalpha:g}: mu = {out['mu_fold_imperfect']:.10f}")
+    if "exact" in out:
+        e = out["exact"]
+        print(
+            f"exact truss at alpha = {e['alpha']:g} rad: mu_c = {_f(e['mu_c'], '.10f')}, "
+            f"mu* = {_f(e['mu_star'], '.10f')} (continuation)"
+        )
     if "calibrated" in out:
         print(
             f"(beta, L0C) for mu_c = 1/4, mu* = 0.247: ({out['calibrated']['beta']:.10f}, "
@@ -109,3 +143,20 @@ def _main(args) -> int:
         pt = "" if r["period_t_osc"] is None else f"{r['period_t_osc']:.6f}"
         print(f"  {r['state']:9s} {r['mode']:14s} {pn:>17s} {pt:>15s}")
     return 0
+
+
+def _f(x, spec: str) -> str:
+    """Format a number, or "none" for a quantity that does not exist."""
+    return "none" if x is None else format(x, spec)
+
+
+def _on_inverted_branch(special) -> dict:
+    """The first fold and the branch point before it (the inverted branch's special points);
+    later ones lie on the saddle branch."""
+    out = {}
+    for s in special:
+        if s.kind == "fold":
+            out.setdefault("fold", s.mu)
+            break
+        out.setdefault(s.kind, s.mu)
+    return out

@@ -3,6 +3,10 @@
 The generated modules (``truss/_generated``) and C++ headers (``cpp/generated``) are checked in;
 regenerate them with ``python -m truss.codegen`` (``--check`` only verifies that they are up to
 date). Loading a generated model needs only NumPy: SymPy is imported only to regenerate.
+The text is deterministic (independent of the hash seed and of whether the derivation came
+from the cache); it may change with the SymPy version (printing and CSE), which is why the
+files are checked in. Each file records ``INPUT_HASH``, the SHA-256 of the derivation and
+code-generation sources that produced it.
 
 Public API
 ----------

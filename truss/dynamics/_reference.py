@@ -46,10 +46,16 @@ class Trajectory:
         t = np.asarray(t, dtype=float)
         scalar = t.ndim == 0
         t = np.atleast_1d(t)
-        out = np.empty((load(self.exp.model).NSTATE, t.size))
+        t_end = self.t_end * (1 + 1e-14)
+        if t.size and not (np.all(t >= 0.0) and np.all(t <= t_end)):
+            raise ValueError(
+                f"times must lie in the integrated interval [0, {self.t_end:.10g}] (natural "
+                f"time); got [{t.min():.10g}, {t.max():.10g}]"
+            )
+        out = np.empty((self.segments[0][2](0.0).size, t.size))
         for k, (t0, t1, sol) in enumerate(self.segments):
             last = k == len(self.segments) - 1
-            m = (t >= t0) & ((t < t1) | (last & (t <= t1 * (1 + 1e-14) + 1e-300)))
+            m = (t >= t0) & ((t < t1) | (last & (t <= t_end)))
             if np.any(m):
                 out[:, m] = sol(t[m])
         return out[:, 0] if scalar else out

@@ -17,6 +17,7 @@ key                meaning                                default
 ``window``         "to-snap", "through-snap"              "through-snap"
 ``method``         "auto", "fast", "reference"            "auto"
 ``rtol``           integrator relative tolerance          1e-9
+``critical_mu0``   μ0 values of the critical-rate scan    [0.3, 0.35, 0.4, 0.5, 0.6, 0.8]
 =================  =====================================  =================================
 """
 
@@ -50,6 +51,7 @@ DEFAULTS = {
     "window": "through-snap",
     "method": "auto",
     "rtol": 1e-9,
+    "critical_mu0": [0.3, 0.35, 0.4, 0.5, 0.6, 0.8],
 }
 
 
@@ -98,6 +100,9 @@ def validate_scene_section(table: dict, prefix: str = "dynamics") -> dict:
     out["n_rates"] = as_int_in_range(f"{p}.n_rates", out["n_rates"], 2, 400)
     out["nphase"] = as_int_in_range(f"{p}.nphase", out["nphase"], 1, 64)
     out["rtol"] = as_in_range(f"{p}.rtol", out["rtol"], 1e-13, 1e-4)
+    out["critical_mu0"] = _as_list(
+        p, "critical_mu0", out["critical_mu0"], lambda n, v: as_in_range(n, v, 0.26, 2.0)
+    )
     return out
 
 
@@ -164,6 +169,7 @@ def write_report_section(config: dict, outdir: pathlib.Path) -> dict:
 
     Files (prefixed ``dynamics_``): ``statics.csv`` (critical points and periods),
     ``branches.png`` (equilibrium branches), ``critical_rate.csv`` (per protocol),
+    ``critical_rate_vs_mu0.csv``/``.png`` (r_c and κ vs μ0 per protocol),
     ``amplification.csv`` and ``amplification.png`` (max|ψ_A| vs rate for each δα̂, γ).
     """
     import matplotlib
@@ -263,6 +269,47 @@ def write_report_section(config: dict, outdir: pathlib.Path) -> dict:
                 ]
             )
     files.append("dynamics_critical_rate.csv")
+
+    # ---- dependence of the critical rate and κ on μ0, per protocol
+    mu0s = np.asarray(cfg["critical_mu0"], dtype=float)
+    scan_rows = []
+    fig, ax = plt.subplots(1, 2, figsize=(9, 3.6))
+    for prot in PROTOCOLS:
+        rc, kc = [], []
+        for m0 in mu0s:
+            try:
+                cr = critical_rate(
+                    mu0=float(m0),
+                    protocol=prot,
+                    beta=beta,
+                    l0c=l0c,
+                    t_osc=t_osc,
+                    rtol=1e-10,
+                    atol=1e-12,
+                    xtol=1e-9,
+                )
+                rc.append(cr.rate)
+                kc.append(cr.kappa_t_osc)
+                scan_rows.append([prot, m0, cr.rate, cr.kappa_t_osc, cr.c])
+            except (RuntimeError, ParameterError):  # no critical rate for this start
+                rc.append(np.nan)
+                kc.append(np.nan)
+                scan_rows.append([prot, m0, "", "", ""])
+        ax[0].plot(mu0s, rc, marker="o", ms=3, label=prot)
+        ax[1].plot(mu0s, kc, marker="o", ms=3, label=prot)
+    ax[1].axhline(0.819, color="k", ls=":", lw=1, label="paper κ = 0.819")
+    ax[0].set(xlabel="μ0", ylabel="|μ̇|_c (per t_osc)", title="critical rate vs start")
+    ax[1].set(xlabel="μ0", ylabel="κ = f''(t*) (per t_osc²)", title="κ vs start")
+    ax[0].legend(fontsize=7)
+    ax[1].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(outdir / "dynamics_critical_rate_vs_mu0.png", dpi=110)
+    plt.close(fig)
+    with open(outdir / "dynamics_critical_rate_vs_mu0.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["protocol", "mu0", "rate_c_per_t_osc", "kappa_per_t_osc2", "c"])
+        w.writerows(scan_rows)
+    files += ["dynamics_critical_rate_vs_mu0.csv", "dynamics_critical_rate_vs_mu0.png"]
 
     # ---- amplification vs rate
     fast = _fast_ok(cfg["method"], cfg["model_level"])

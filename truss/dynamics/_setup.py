@@ -146,11 +146,12 @@ def make_experiment(
             raise ParameterError(f"window must end after it begins (got start={w0}, end={w1})")
         window = (w0 * scale, w1 * scale)
     coef = coefficients(beta, l0c)
-    mu_c, _ = cf.pitchfork_closed_form(coef)
+    mu_loss, loss = cf.loss_of_inverted_state(coef)
     mu_star, _ = cf.fold_closed_form(coef)
-    if not mu0 > mu_c:
+    if not mu0 > mu_loss:
+        what = "mu_c" if loss == "pitchfork" else "mu*"
         raise ParameterError(
-            f"mu0 must be > mu_c = {mu_c:.6g} (the inverted state loses stability there; the "
+            f"mu0 must be > {what} = {mu_loss:.6g} (the inverted state loses stability there; the "
             f"symmetric fold is at mu* = {mu_star:.6g}) (got {mu0})"
         )
     return Experiment(

@@ -12,8 +12,23 @@ reported at μ = 0.27 to show how much it varies along the branch. 𝒜 = θ_max
 independent of c; the growth is reported raw (rod: θ_max/δα; truss: ψ_A,max/δα̂ = θ_A,max/δα)
 and mapped (c × truss).
 
-Precursor phase: for the rod it is set by shifting μ0 over one antisymmetric period
-(μ0 + k·rate·T_A/n), for the truss by the initial phase; both report the envelope (max).
+Window: by default the rod's θ_max is taken up to the end of the snap motion ("snap": the first
+maximum of h after its upward zero crossing) and the truss's max|ψ_A| over "through-snap"
+(snap + one t_osc). The rod's asymmetry peaks after h crosses zero, so "to-snap" misses it
+(𝒜_rod ≈ 1); after the snap the rod's natural state has a 2:1 internal resonance (symmetric
+period 0.0544, antisymmetric 0.1086 L²√(ρA/B)) that parametrically pumps the asymmetry within
+one t*, which the truss (periods 9.48 and 8.58) does not have, so the rod's "through-snap"
+measures different physics.
+
+Precursor pulse: the rod's horizontal body force acts for half a period of the lowest
+antisymmetric mode, at fixed μ0 (ends held), which puts the precursor mostly into that mode; an
+impulsive pulse also excites the higher antisymmetric modes, whose large midpoint slopes inflate
+θ_osc without being amplified. The force is scaled in :func:`check` by ``force`` (B/L³).
+
+Precursor phase: for the rod it is set by holding the ends at μ0 for a fraction k/n of the
+antisymmetric period after the pulse (so μ0 is the same in every run; the paper instead shifts
+μ0, which at |μ̇| ~ 0.25 would move μ0 by ~0.5), for the truss by the initial phase; both report
+the envelope (max over the phases).
 """
 
 from __future__ import annotations
@@ -22,7 +37,7 @@ import math
 
 import numpy as np
 
-from .._validate import as_in_range, as_int_in_range, as_positive
+from .._validate import as_choice, as_in_range, as_int_in_range, as_positive
 from ._model import ArchSpec, Protocol
 from ._run import antisymmetric_period, critical_mu, equilibrium, fold_mu, run
 
@@ -63,11 +78,15 @@ def mapping_factor(
 
 
 def _rod_envelope(arch, proto_kw, n_phase, t_a):
-    """Max over n_phase start shifts of μ0 (one antisymmetric period) of θ_max."""
+    """Max of θ_max over n_phase precursor phases: the pulse acts for 0 < t ≤ T_p at fixed μ0
+    and the ends are held for t_hold = T_p + k T_A / n_phase (k = 0..n_phase−1, T_A the
+    antisymmetric period at μ0) before the unloading starts, so the phase of the precursor at
+    the start of the unloading runs over one period while μ0 stays fixed (the analogue of the
+    truss's initial phase)."""
     best = None
+    pulse = proto_kw.get("force_duration", 0.0) if proto_kw.get("force", 0.0) else 0.0
     for k in range(n_phase):
-        mu0 = proto_kw["mu0"] + k * proto_kw["rate"] * t_a / n_phase
-        r = run(arch, Protocol(**{**proto_kw, "mu0": mu0}))
+        r = run(arch, Protocol(**{**proto_kw, "t_hold": pulse + k * t_a / n_phase}))
         if best is None or r.theta_max > best.theta_max:
             best = r
     return best
@@ -91,18 +110,26 @@ def check(
     beta: float = 0.110,
     l0c: float = 0.655,
     t_osc: float = 9.477,
+    t_star: float = 0.108,
+    window: str = "snap",
 ) -> dict:
     """Run the matched scenarios; returns a JSON-able dict (see the module docstring).
 
-    Rates are |μ̇| per t* (rod) = per t_osc (truss); the body force F of the rod's precursor pulse
-    (duration 0.05 t*, at t = 0) is in B/L³; the truss precursor amplitude is
-    ψ_A⁰ = θ_osc,rod / (c α).
+    Rates are |μ̇| per t* (rod) = per t_osc (truss); ``dt`` is the rod's time step in units of
+    the paper's t* = 0.108 L²√(ρA/B) whatever ``t_star``; the body force F of the rod's
+    precursor pulse (duration 0.05 t*, at t = 0) is in B/L³; the truss precursor amplitude is
+    ψ_A⁰ = θ_osc,rod / (c α). ``t_star`` is the rod's time unit in L²√(ρA/B): 0.108 (the paper's,
+    the period of the natural state's lowest — antisymmetric — mode at μ = 1/4) or e.g. 0.0544
+    (its symmetric mode, the mode the truss's t_osc = 9.477 measures).
     """
     alpha = as_in_range("alpha", alpha, 0.0, math.pi / 2, lo_open=True, hi_open=True)
     n_nodes = as_int_in_range("n_nodes", n_nodes, 5, 100001)
     as_positive("dt", dt)
     rates = [as_positive(f"rates[{i}]", r) for i, r in enumerate(rates)]
     n_phase = as_int_in_range("n_phase", n_phase, 1, 64)
+    t_star = as_positive("t_star", t_star)
+    window = as_choice("window", window, ("to-snap", "snap", "through-snap"))
+    truss_window = "to-snap" if window == "to-snap" else "through-snap"
     dynamics, statics = _truss()
     arch0 = ArchSpec(alpha=alpha, n_nodes=n_nodes, extensibility=extensibility)
     out: dict = {
@@ -119,6 +146,9 @@ def check(
             "t_osc": t_osc,
             "truss_protocol": "rest",
             "rod_loading": "symmetric",
+            "rod_t_star": t_star,
+            "window_rod": window,
+            "window_truss": truss_window,
             "n_phase": n_phase,
         },
         "truss_available": dynamics is not None,
@@ -149,6 +179,7 @@ def check(
                 beta=beta,
                 l0c=l0c,
                 t_osc=t_osc,
+                window=truss_window,
                 **kw,
             )
             res = dynamics.simulate(
@@ -159,21 +190,38 @@ def check(
                 beta=beta,
                 l0c=l0c,
                 t_osc=t_osc,
+                window=truss_window,
                 phase=env.best_phase,
                 **kw,
             )
             return {"max_abs_psi_a": env.envelope, "mu_snap": float(res.mu_snap)}
         res = dynamics.simulate(
-            rate, mu0=mu0, protocol="rest", model=model, beta=beta, l0c=l0c, t_osc=t_osc, **kw
+            rate,
+            mu0=mu0,
+            protocol="rest",
+            model=model,
+            beta=beta,
+            l0c=l0c,
+            t_osc=t_osc,
+            window=truss_window,
+            **kw,
         )
         return {"max_abs_psi_a": float(res.max_abs_psi_a), "mu_snap": float(res.mu_snap)}
 
-    t_a = antisymmetric_period(arch0, mu0, 0.108)
-    base = {"mu0": mu0, "dt": dt, "loading": "symmetric"}
+    t_a = antisymmetric_period(arch0, mu0, t_star)
+    base = {
+        "mu0": mu0,
+        "dt": dt * 0.108 / t_star,
+        "loading": "symmetric",
+        "t_star": t_star,
+        "window": window,
+    }
     # ------------------------------------------------------------------ amplification, δα̂ = 0
     rows = []
     for rate in rates:
-        r = _rod_envelope(arch0, {**base, "rate": rate, "force": force}, n_phase, t_a)
+        r = _rod_envelope(
+            arch0, {**base, "rate": rate, "force": force, "force_duration": 0.5 * t_a}, n_phase, t_a
+        )
         row = {
             "rate": rate,
             "rod_theta_osc": r.theta_osc,
@@ -219,7 +267,9 @@ def check(
     a = ArchSpec(alpha=alpha, n_nodes=n_nodes, extensibility=extensibility, dalpha=dalpha_fixed)
     rows = []
     for f in forces:
-        r = _rod_envelope(a, {**base, "rate": rate_fixed, "force": f}, n_phase, t_a)
+        r = _rod_envelope(
+            a, {**base, "rate": rate_fixed, "force": f, "force_duration": 0.5 * t_a}, n_phase, t_a
+        )
         row = {
             "force": f,
             "rod_theta_osc": r.theta_osc,

@@ -39,7 +39,7 @@ __all__ = ["ArchSpec", "Protocol", "RodResult", "LOADINGS", "SCHEMES", "WINDOWS"
 T_STAR = 0.108
 LOADINGS = ("symmetric", "one-end")
 SCHEMES = ("newmark", "implicit-euler")
-WINDOWS = ("to-snap", "through-snap")
+WINDOWS = ("to-snap", "snap", "through-snap")
 # Fold of the inverted branch of the shallow inextensible arch (closed form, see
 # truss.rod.shallow_fold): no inverted equilibrium exists below it.
 MU_FOLD_SHALLOW = 0.247
@@ -149,9 +149,12 @@ class Protocol:
         Newmark-β with β = 1/4, γ = 1/2 (energy-conserving) or implicit Euler (dissipative).
     dt : float
         Nominal time step (t* units); halved on Newton failure and grown back.
-    window : {"to-snap", "through-snap"}
-        Window of θ_max: [0, t_snap] or [0, t_snap + t_after] (t_snap: first upward zero
-        crossing of the midpoint height h).
+    window : {"to-snap", "snap", "through-snap"}
+        Window of θ_max: [t_p, t_snap], [t_p, t_h] or [t_p, t_snap + t_after], t_p the end of
+        the force pulse (0 without one: the forced push is excluded); t_snap is the first
+        upward zero crossing of the midpoint height h, t_h the first maximum of h after it (the
+        end of the snap motion; the rod's natural state has a 2:1 internal resonance that pumps
+        the asymmetry after the snap, which "through-snap" includes).
     t_after : float
         Length of the window after the snap (t* units; 1 = one natural-state period).
     theta_osc_window : float or None

@@ -19,6 +19,8 @@ key               meaning                                          default
 ``demo_dalpha``   δα̂ of the θ(t), h(t) figure                      0.1
 ``demo_rates``    rates of the θ(t), h(t) figure                   [0.1, 0.5, 1.0]
 ``truss_model``   "linear" or "quartic"                            "linear"
+``window``        rod θ_max window: "to-snap", "snap", ...         "snap"
+``t_star``        rod time unit of the rates (L²√(ρA/B)), (0, 1]   0.108
 ================  ===============================================  ====================
 """
 
@@ -47,6 +49,8 @@ DEFAULTS = {
     "demo_dalpha": 0.1,
     "demo_rates": [0.1, 0.5, 1.0],
     "truss_model": "linear",
+    "window": "snap",
+    "t_star": 0.108,
 }
 
 _RANGES = {
@@ -57,6 +61,7 @@ _RANGES = {
     "dalpha_fixed": (-0.5, 0.5, False, False),
     "rate_fixed": (0.0, 10.0, True, False),
     "demo_dalpha": (-0.5, 0.5, False, False),
+    "t_star": (0.0, 1.0, True, False),
 }
 _LISTS = {
     "rates": (0.0, 10.0, True, False),
@@ -101,6 +106,8 @@ def validate_scene_section(table: dict, prefix: str) -> dict:
             out[key] = as_int_in_range(name, value, 1, 64)
         elif key == "truss_model":
             out[key] = as_choice(name, value, ("linear", "quartic"))
+        elif key == "window":
+            out[key] = as_choice(name, value, ("to-snap", "snap", "through-snap"))
     if "enabled" in table:
         out["enabled"] = table["enabled"]
     return out
@@ -167,6 +174,8 @@ def write_report_section(config: dict, outdir: pathlib.Path) -> dict:
         rate_fixed=cfg["rate_fixed"],
         n_phase=cfg["n_phase"],
         model=cfg["truss_model"],
+        t_star=cfg["t_star"],
+        window=cfg["window"],
     )
     st = out["statics"]
     _write_csv(outdir / "rod_statics.csv", [{"model": k, **v} for k, v in st.items()])

@@ -81,7 +81,7 @@ def run(arch: ArchSpec, protocol: Protocol, *, record_every: int = 1) -> RodResu
     t_max = p.t_max
     if t_max is None:
         t_max = p.t_hold + p.t_ramp + max(p.mu0 - 0.15, 0.05) / p.rate + p.t_after + 2.0
-    t_after = p.t_after if p.window == "through-snap" else 0.0
+    t_after = 0.0 if p.window == "to-snap" else max(p.t_after, 0.5 if p.window == "snap" else 0.0)
     cfg = make_config(
         arch, p, t_end=t_max * ts, t_after_snap=t_after * ts, record_every=int(record_every)
     )
@@ -95,7 +95,14 @@ def run(arch: ArchSpec, protocol: Protocol, *, record_every: int = 1) -> RodResu
         )
     t_snap = r["t_snap"] / ts
     mu_snap = float(np.interp(t_snap, t, r["mu"]))
-    window = (0.0, t_snap + t_after)
+    t0w = min(p.pulse_end, t_snap)  # the forced push itself is not part of the window
+    window = (t0w, t_snap + t_after)
+    if p.window == "snap":
+        h = r["h"]
+        after = np.nonzero((t[1:-1] > t_snap) & (h[1:-1] >= h[:-2]) & (h[1:-1] >= h[2:]))[0]
+        if after.size == 0:
+            raise RodSolverError("no maximum of h after the snap within t_after; increase t_after")
+        window = (t0w, float(t[after[0] + 1]))
     if t[-1] < window[1] - 1e-9:
         raise RodSolverError("the run ended before the end of the window; increase t_max")
     t_m, th_max, th_signed = abs_max(t, r["theta"], *window)

@@ -18,7 +18,13 @@ from ._api import (
     oscillation_periods,
     to_reduced,
 )
-from ._closed_form import fold_closed_form, pitchfork_closed_form, symmetric_equilibria
+from ._closed_form import (
+    NoAsymmetricInstability,
+    fold_closed_form,
+    loss_of_inverted_state,
+    pitchfork_closed_form,
+    symmetric_equilibria,
+)
 from ._continuation import Branch, SpecialPoint, continue_branch
 from ._equilibrium import Equilibrium, Mode
 from ._models import MODELS, coefficients, load
@@ -29,6 +35,7 @@ __all__ = [
     "CriticalPoints",
     "Equilibrium",
     "Mode",
+    "NoAsymmetricInstability",
     "SpecialPoint",
     "branch",
     "calibrate",
@@ -40,6 +47,7 @@ __all__ = [
     "from_reduced",
     "imperfect_fold",
     "load",
+    "loss_of_inverted_state",
     "natural_period",
     "oscillation_periods",
     "pitchfork_closed_form",

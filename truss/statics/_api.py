@@ -85,26 +85,33 @@ class CriticalPoints:
 
     Attributes
     ----------
-    mu_c, psi_c : float
-        Asymmetric instability (pitchfork) of the inverted state: ``f(ψ_c; μ_c) = 0``.
+    mu_c, psi_c : float or None
+        Asymmetric instability (pitchfork) of the inverted state: ``f(ψ_c; μ_c) = 0``; None
+        when it does not lie on the inverted branch (then the fold is first).
     mu_star, psi_star : float
         Fold of the symmetric branches.
     t_osc : float
         Period (natural time units) of the symmetric mode of the natural state at ``μ = 1/4``:
         the paper's t_osc (printed 9.477).
-    t_osc_at_mu_c : float
+    t_osc_at_mu_c : float or None
         The same period at ``μ = μ_c``.
+    mu_loss : float
+        Where the inverted state is lost when μ decreases (``μ_c`` or ``μ*``).
+    loss : str
+        ``"pitchfork"`` (asymmetric, the truss with the paper's parameters) or ``"fold"``.
     coefficients : dict
         a0..a4, b1..b4.
     """
 
-    mu_c: float
-    psi_c: float
+    mu_c: float | None
+    psi_c: float | None
     mu_star: float
     psi_star: float
     t_osc: float
-    t_osc_at_mu_c: float
+    t_osc_at_mu_c: float | None
     coefficients: dict
+    mu_loss: float
+    loss: str
 
 
 def natural_period(mu: float = 0.25, *, beta: float = 0.110, l0c: float = 0.655) -> float:
@@ -122,16 +129,22 @@ def natural_period(mu: float = 0.25, *, beta: float = 0.110, l0c: float = 0.655)
 def critical_points(*, beta: float = 0.110, l0c: float = 0.655) -> CriticalPoints:
     """μ_c, μ* (closed forms in a_i, b_i) and the natural-state period ``t_osc``."""
     coef = coefficients(beta, l0c)
-    mu_c, psi_c = cf.pitchfork_closed_form(coef)
+    try:
+        mu_c, psi_c = cf.pitchfork_closed_form(coef)
+    except cf.NoAsymmetricInstability:
+        mu_c = psi_c = None
     mu_star, psi_star = cf.fold_closed_form(coef)
+    mu_loss, loss = cf.loss_of_inverted_state(coef)
     return CriticalPoints(
         mu_c=mu_c,
         psi_c=psi_c,
         mu_star=mu_star,
         psi_star=psi_star,
         t_osc=natural_period(0.25, beta=beta, l0c=l0c),
-        t_osc_at_mu_c=natural_period(mu_c, beta=beta, l0c=l0c),
+        t_osc_at_mu_c=None if mu_c is None else natural_period(mu_c, beta=beta, l0c=l0c),
         coefficients=coef,
+        mu_loss=mu_loss,
+        loss=loss,
     )
 
 
@@ -231,7 +244,7 @@ def branch(
     mu0: float = 0.35,
     *,
     mu_min: float = 0.2,
-    mu_max: float = 0.6,
+    mu_max: float | None = None,
     state: str = "inverted",
     dalpha: float = 0.0,
     model: str = "quartic",
@@ -243,11 +256,14 @@ def branch(
 ) -> Branch:
     """Continue the equilibrium branch through the given state at ``mu0`` towards smaller μ.
 
+    The continuation stops when μ leaves ``[mu_min, mu_max]`` (default ``mu_max = mu0 + 0.3``).
     Folds are passed (pseudo-arclength); folds and branch points are located (see
     :mod:`truss.statics._continuation`). Returns a :class:`Branch` with ``special`` points;
     its positions are (ψ_S, ψ_A) for the reduced models and (ψ_S, ψ_A, W_S, W_A) for the exact
     truss (continued in that chart, which is well scaled at small α).
     """
+    if mu_max is None:
+        mu_max = mu0 + 0.3
     eq = equilibrium(mu0, state=state, dalpha=dalpha, model=model, beta=beta, l0c=l0c, alpha=alpha)
     mod = load(model)
 
@@ -320,11 +336,14 @@ def imperfect_fold(
         )
     d = np.atleast_1d(np.asarray(dalpha, dtype=float))
     out = np.empty_like(d)
+    cp = critical_points(beta=beta, l0c=l0c)
     for i, di in enumerate(d):
         as_finite("dalpha", di)
         if di == 0:
-            out[i] = critical_points(beta=beta, l0c=l0c).mu_c
+            out[i] = cp.mu_loss
             continue
+        # the turn of the branch has size ~|δα̂|^{1/3} in ψ_A: keep the steps well below it
+        h_max = float(min(5e-3, 2e-2 * abs(di) ** (1 / 3)))
         br = branch(
             mu0,
             mu_min=0.0,
@@ -333,12 +352,17 @@ def imperfect_fold(
             beta=beta,
             l0c=l0c,
             alpha=alpha,
-            h_max=5e-3,
+            h_max=h_max,
             stop_at_fold=True,
         )
         folds = [s for s in br.special if s.kind == "fold"]
         if not folds:
             raise RuntimeError(f"no fold found on the inverted branch for dalpha={di:g}")
+        if cp.loss == "pitchfork" and not folds[0].mu > cp.mu_c - 1e-9:
+            raise RuntimeError(
+                f"the continuation for dalpha={di:g} left the inverted branch (fold at "
+                f"mu={folds[0].mu:.6g} < mu_c={cp.mu_c:.6g}); this is a bug, please report it"
+            )
         out[i] = folds[0].mu
     return out.reshape(np.shape(dalpha))
 

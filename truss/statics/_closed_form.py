@@ -32,6 +32,8 @@ import math
 import numpy as np
 
 __all__ = [
+    "NoAsymmetricInstability",
+    "loss_of_inverted_state",
     "symmetric_equilibria",
     "fold_closed_form",
     "pitchfork_closed_form",
@@ -39,6 +41,10 @@ __all__ = [
     "omega_symmetric",
     "omega_antisymmetric",
 ]
+
+
+class NoAsymmetricInstability(ValueError):
+    """The asymmetric instability does not occur on the inverted branch (the fold is first)."""
 
 
 def _cubic_real_roots(c3: float, c2: float, c1: float, c0: float) -> np.ndarray:
@@ -86,8 +92,9 @@ def pitchfork_closed_form(coef: dict) -> tuple[float, float]:
 
     Raises
     ------
-    RuntimeError
-        If no root of the elimination cubic lies on the inverted branch.
+    NoAsymmetricInstability
+        If no root of the elimination cubic lies on the inverted branch (then ``ψ_c >= ψ*``:
+        the inverted state is lost at the fold, as for β large or L0C small).
     """
     a1, a2, a3, a4 = coef["a1"], coef["a2"], coef["a3"], coef["a4"]
     b1, b2, b3 = coef["b1"], coef["b2"], coef["b3"]
@@ -103,7 +110,20 @@ def pitchfork_closed_form(coef: dict) -> tuple[float, float]:
         # on the inverted branch: the symmetric stiffness g'(ψ) > 0 and ψ < ψ* < 0
         if psi < psi_star and a4 * 3 * psi * psi + a2 - a3 * mu > 0:
             return float(mu), float(psi)
-    raise RuntimeError("no asymmetric instability on the inverted branch for these coefficients")
+    raise NoAsymmetricInstability(
+        "for these coefficients the symmetric fold comes first: f > 0 on the whole inverted "
+        "branch, which is lost at the fold mu* (psi_c >= psi*), not by the asymmetric mode"
+    )
+
+
+def loss_of_inverted_state(coef: dict) -> tuple[float, str]:
+    """``(μ, kind)`` at which the perfect inverted state is lost when μ decreases: the
+    asymmetric pitchfork ``("pitchfork", μ_c)`` if it lies on the inverted branch, otherwise
+    the symmetric fold ``("fold", μ*)``."""
+    try:
+        return pitchfork_closed_form(coef)[0], "pitchfork"
+    except NoAsymmetricInstability:
+        return fold_closed_form(coef)[0], "fold"
 
 
 def modal_masses(kinetic, params: tuple) -> tuple[float, float]:

@@ -252,10 +252,24 @@ def continue_branch(
                 raise RuntimeError("continuation step fell below h_min") from None
             continue
         tn = _tangent(sys, Xn, prev=t)
+        if np.dot(tn, t) < 0.5:  # the tangent turned by > 60°: the step was too long
+            h *= 0.5
+            if h < h_min:
+                raise RuntimeError("continuation step fell below h_min") from None
+            continue
         taun, detn, stablen = _tests(sys, Xn, tn)
-        for kind, a, b, idx in (("fold", tau, taun, 0), ("branch-point", det, detn, 1)):
-            if a * b < 0:
-                special.append(_locate(sys, X, t, h, idx, kind))
+        found = []
+        try:
+            for kind, a, b, idx in (("fold", tau, taun, 0), ("branch-point", det, detn, 1)):
+                if a * b < 0:
+                    found.append(_locate(sys, X, t, h, idx, kind))
+        except (RuntimeError, ValueError, np.linalg.LinAlgError):
+            # the corrector failed inside the bracket: retry with a shorter step
+            h *= 0.5
+            if h < h_min:
+                raise RuntimeError("could not locate a special point (step below h_min)") from None
+            continue
+        special.extend(sorted(found, key=lambda sp: np.dot(t, np.append(sp.q, sp.mu) - X)))
         pts.append(Xn)
         stab.append(stablen)
         X, t, tau, det = Xn, tn, taun, detn

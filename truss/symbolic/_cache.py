@@ -68,11 +68,7 @@ def cache_dir() -> Path:
     return Path(env) if env else Path.home() / ".cache" / "vmtruss"
 
 
-def source_hash() -> str:
-    """SHA-256 of the derivation's source files (``truss/symbolic/*.py``), in name order.
-
-    ``_paper.py`` (the paper's printed formulas, used only for comparisons) is not an input.
-    """
+def _hash_sources() -> str:
     h = hashlib.sha256()
     for path in sorted(Path(__file__).parent.glob("*.py")):
         if path.name in _NOT_INPUTS:
@@ -80,6 +76,20 @@ def source_hash() -> str:
         h.update(path.name.encode())
         h.update(path.read_bytes())
     return h.hexdigest()
+
+
+# Hashed once, when the package is imported: the key then describes the code actually loaded
+# in this process even if the files change on disk while it runs.
+_SOURCE_HASH = _hash_sources()
+
+
+def source_hash() -> str:
+    """SHA-256 of the derivation's source files (``truss/symbolic/*.py``), in name order.
+
+    Computed at import time. ``_paper.py`` (the paper's printed formulas, used only for
+    comparisons) and ``__init__.py`` are not inputs.
+    """
+    return _SOURCE_HASH
 
 
 def cache_key(inputs: dict) -> tuple[str, dict]:

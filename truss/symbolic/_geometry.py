@@ -118,29 +118,22 @@ def exact_energy():
 def _masses_geometry():
     """Geometry in the masses' coordinates (units of l0), reduced parameters.
 
-    The spring elongations are written in a form free of cancellation for nearly flat trusses
-    (x ≈ 1, elongations O(α²)): ``l_L - 1 = ((x_L - 1)(x_L + 1) + y_L²)/(l_L + 1)`` and
-    ``w_C - L0C = (1 - x_L) + (1 - x_R) - (2 + L0C) α² μ``; ``x - 1`` is exact in floating point
-    for x near 1. Mathematically identical to the direct form (tested); in double precision
-    the forces then carry round-off ~1e-16 (not ~1e-16/α²).
+    In double precision the elongations (O(α²)) carry an absolute round-off ~1e-16, i.e. the
+    forces (divided by α² in natural time) ~1e-16/α²; this is equivalent to perturbing a
+    length by ~1e-16 l0, the resolution of the state itself, so no cancellation-free rewrite
+    is used (one was tried: SymPy's canonical sums undo the grouping and it gains nothing).
     """
-    d_C = (1 - x_L) + (1 - x_R) - (2 + L0C) * alpha**2 * mu  # w_C - L0C
-    w_C = L0C + d_C  # = (2 + L0C)(1 - alpha^2 mu) - x_L - x_R: dl = alpha^2 mu l, l = 2 + L0C
+    span = (2 + L0C) * (1 - alpha**2 * mu)  # l - dl with dl = alpha^2 mu l, l = l0 (2 + L0C)
+    w_C = span - x_L - x_R
     Delta_h = y_L - y_R
-    l_L = sp.sqrt(x_L**2 + y_L**2)
-    l_R = sp.sqrt(x_R**2 + y_R**2)
-    l_C = sp.sqrt(w_C**2 + Delta_h**2)
     return {
-        "l_L": l_L,
-        "l_R": l_R,
-        "e_L": ((x_L - 1) * (x_L + 1) + y_L**2) / (l_L + 1),
-        "e_R": ((x_R - 1) * (x_R + 1) + y_R**2) / (l_R + 1),
-        "e_C": (d_C * (d_C + 2 * L0C) + Delta_h**2) / (l_C + L0C),
+        "l_L": sp.sqrt(x_L**2 + y_L**2),
+        "l_R": sp.sqrt(x_R**2 + y_R**2),
         "theta_L": sp.atan2(y_L, x_L),
         "theta_R": sp.atan2(y_R, x_R),
         "w_C": w_C,
         "Delta_h": Delta_h,
-        "l_C": l_C,
+        "l_C": sp.sqrt(w_C**2 + Delta_h**2),
         "Delta_theta": sp.atan2(Delta_h, w_C),
     }
 
@@ -150,11 +143,12 @@ def exact_energy_masses():
 
     Coordinates ``x_L, y_L, x_R, y_R`` in units of l0, each mass relative to its own clamp (x
     towards the centre, y up); parameters ``mu`` (dl = α² μ (2 l0 + l0c)), ``dalpha``, ``alpha``
-    (radians), ``beta`` (B = β α² k l0²/3), ``L0C`` (l0c/l0). The elongations ``l - l0`` are
-    written without cancellation (see ``_masses_geometry``).
+    (radians), ``beta`` (B = β α² k l0²/3), ``L0C`` (l0c/l0).
     """
     g = _masses_geometry()
-    springs = sp.Rational(1, 2) * (g["e_L"] ** 2 + g["e_R"] ** 2 + g["e_C"] ** 2)
+    springs = sp.Rational(1, 2) * (
+        (g["l_L"] - 1) ** 2 + (g["l_R"] - 1) ** 2 + (g["l_C"] - L0C) ** 2
+    )
     bend = beta * alpha**2 / 6
     tl, tr, dth = g["theta_L"], g["theta_R"], g["Delta_theta"]
     torsion = bend * (
