@@ -336,3 +336,14 @@ def test_error_in_max_psi_a_is_proportional_to_the_tolerance():
         errs.append(abs(out["max_abs_psi_a"] - ref["max_abs_psi_a"]) / ref["max_abs_psi_a"])
         assert errs[-1] < 10 * rtol, (rtol, errs[-1])
     assert errs[-1] < 1e-3 * errs[0]
+
+
+@pytest.mark.parametrize("phase", [0.0, 1.0, 2.5])
+def test_agreement_at_loose_tolerance_with_many_oscillations(phase):
+    # rtol 1e-6 takes the longest steps relative to the psi_A oscillation (several periods
+    # before the snap at 0.02 per t_osc, psi_a0 = 0.1). A missed or spurious extremum would
+    # show as an O(1) relative difference; the measured normalised difference is 0.4 .. 0.6.
+    kw = dict(rate=0.02, dalpha=1e-3, psi_a0=0.1, phase=phase, rtol=1e-6, atol=1e-9)
+    ref, fast = simulate(**kw), simulate(method="fast", **kw)
+    err = abs(fast.max_abs_psi_a - ref.max_abs_psi_a) / (1e-9 + 1e-6 * ref.max_abs_psi_a)
+    assert err < 50, err

@@ -104,7 +104,7 @@ def check(
     forces=(0.5, 1.0, 2.0, 4.0),
     dalpha_growth=(0.001, 0.1),
     dalpha_fixed: float = 0.001,
-    rate_fixed: float = 0.25,
+    rate_fixed: float = 0.1,
     n_phase: int = 6,
     model: str = "linear",
     beta: float = 0.110,

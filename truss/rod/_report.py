@@ -15,7 +15,7 @@ key               meaning                                          default
 ``forces``        list of forces for θ_max vs θ_osc                [1.0, 2.0, 4.0]
 ``dalpha_growth`` list of δα̂ for G against the rate               [0.001, 0.1]
 ``dalpha_fixed``  δα̂ of θ_max vs θ_osc                             0.001
-``rate_fixed``    rate of θ_max vs θ_osc                           0.25
+``rate_fixed``    rate of θ_max vs θ_osc                           0.1
 ``demo_dalpha``   δα̂ of the θ(t), h(t) figure                      0.1
 ``demo_rates``    rates of the θ(t), h(t) figure                   [0.1, 0.5, 1.0]
 ``truss_model``   "linear" or "quartic"                            "linear"
@@ -45,7 +45,7 @@ DEFAULTS = {
     "forces": [1.0, 2.0, 4.0],
     "dalpha_growth": [0.001, 0.1],
     "dalpha_fixed": 0.001,
-    "rate_fixed": 0.25,
+    "rate_fixed": 0.1,
     "demo_dalpha": 0.1,
     "demo_rates": [0.1, 0.5, 1.0],
     "truss_model": "linear",
