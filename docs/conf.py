@@ -31,6 +31,41 @@ sphinx_gallery_conf = {
     "remove_config_comments": True,
 }
 
-exclude_patterns = ["_build", "reproduction/*.rst"]
+exclude_patterns = ["_build"]
 html_theme = "alabaster"
 html_static_path: list[str] = []
+
+# The docstrings and notes write absolute values as |x| (|μ̇|, max|ψ_A|), which reST would read as
+# substitution references. Escape such bars outside inline literals and roles before parsing.
+import re  # noqa: E402
+
+_TICKS = re.compile(r"(``.+?``|:\w+:`[^`]+`|`[^`]+`_?)")
+_BARS = re.compile(r"(?<![\\\w])\|(?=[^\s|])([^|`\n]*?[^\s|\\])\|(?![\w|])")
+
+
+def _escape_bars(line: str) -> str:
+    if line.lstrip().startswith(("|", "+")) or "  " in line.strip():  # table rows
+        return line
+    parts = _TICKS.split(line)
+    for i in range(0, len(parts), 2):
+        parts[i] = _BARS.sub(r"\\|\1\\|", parts[i])
+    return "".join(parts)
+
+
+def _escape_docstring(app, what, name, obj, options, lines):
+    lines[:] = [_escape_bars(line) for line in lines]
+
+
+def _escape_source(app, docname, source):
+    if docname.startswith(("reproduction", "auto_examples", "cli", "model")):
+        source[0] = "\n".join(_escape_bars(line) for line in source[0].split("\n"))
+
+
+def _include_read(app, relative_path, parent_docname, content):
+    content[0] = "\n".join(_escape_bars(line) for line in content[0].split("\n"))
+
+
+def setup(app):
+    app.connect("autodoc-process-docstring", _escape_docstring)
+    app.connect("source-read", _escape_source)
+    app.connect("include-read", _include_read)

@@ -16,7 +16,8 @@ from truss.codegen import load_coefficients
 coeffs = symbolic.coefficients()
 numeric = load_coefficients().coefficients(0.110, 0.655)
 for name, expr in coeffs.items():
-    print(f"{name:>3} = {sp.sstr(expr):<45} = {numeric[name]:.6f}")
+    value = f"= {numeric[name]:.6f}" if name in numeric else "(depends on mu, dalpha)"
+    print(f"{name:>3} = {sp.sstr(expr):<50} {value}")
 
 # %%
 # The reduced energy in ψ_S, ψ_A (units of k l0² α⁴), in the toolkit's sign convention

@@ -1,15 +1,43 @@
 """vmtruss: the double-mass von Mises truss for the snap-through of an imperfectly clamped arch.
 
-Public API (re-exported explicitly below). Sub-packages:
+Sub-packages (each re-exports its public API):
 
 ``truss.symbolic``
-    SymPy derivation of the exact truss and its small-clamp-angle expansion.
+    SymPy derivation of the exact truss and its small-clamp-angle expansion (imports SymPy).
 ``truss.codegen``
-    Generation (and on-disk caching) of numerical code from the symbolic equations.
+    Generation of the numerical code of each model level; :func:`load_model`.
+``truss.statics``
+    Equilibria, stability, the pitchfork μ_c and the fold μ*, continuation, small oscillations.
+``truss.dynamics``
+    Unloading experiments (reference and compiled paths) and the critical unloading rate.
+``truss.sweeps``
+    Grids over rate, imperfection, precursor amplitude and phase, as labelled xarray datasets.
+``truss.rod``
+    The discrete-elastic-rod model of the arch and the truss-versus-rod check.
+``truss.scenes``
+    TOML scene files of the main job (``vmtruss run``).
+
+Conventions: natural time ``t̂ = α√(k/m)·t``; the paper's time ``t̃ = t̂/t_osc``; rates say their
+unit (``time_unit="t_osc"`` or ``"natural"``); angles are multiples of the clamp angle α.
+``import truss`` does not import SymPy.
 """
 
 from ._validate import ParameterError
+from .codegen import load_model
+from .dynamics import critical_rate, phase_envelope, simulate
+from .scenes import load_scene
+from .statics import critical_points, equilibrium
 
 __version__ = "0.1.0"
 
-__all__ = ["ParameterError", "__version__"]
+__all__ = [
+    "ParameterError",
+    "__version__",
+    "critical_points",
+    "critical_rate",
+    "equilibrium",
+    "load_model",
+    "load_scene",
+    "phase_envelope",
+    "simulate",
+]
