@@ -16,7 +16,9 @@ import numpy as np
 from truss import dynamics
 
 crit = dynamics.critical_rate(mu0=0.35, protocol="slow-manifold")
-print(f"|mu'|_c = {crit.rate:.7f} per t_osc, kappa = {crit.kappa:.4f} per t_osc^2, c = {crit.c:.4f}")
+print(
+    f"|mu'|_c = {crit.rate:.7f} per t_osc, kappa = {crit.kappa:.4f} per t_osc^2, c = {crit.c:.4f}"
+)
 
 rates = np.geomspace(0.03, 1.0, 12)
 amplification = [

@@ -80,7 +80,9 @@ def as_in_range(
 
     ``None`` bounds are unbounded; ``lo_open``/``hi_open`` exclude the end point.
     """
-    allowed = f"a finite number in {_interval(lo, hi, lo_open or lo is None, hi_open or hi is None)}"
+    allowed = (
+        f"a finite number in {_interval(lo, hi, lo_open or lo is None, hi_open or hi is None)}"
+    )
     x = _as_float(name, value, allowed)
     if lo is not None and (x < lo or (lo_open and x == lo)):
         raise ParameterError(f"{name} must be {allowed} (got {value!r})")
@@ -114,5 +116,7 @@ def as_choice(name: str, value, choices) -> str:
     """Return ``value`` if it is one of ``choices`` (strings), or raise listing them."""
     choices = tuple(choices)
     if value not in choices:
-        raise ParameterError(f"{name} must be one of {', '.join(map(repr, choices))} (got {value!r})")
+        raise ParameterError(
+            f"{name} must be one of {', '.join(map(repr, choices))} (got {value!r})"
+        )
     return value

@@ -129,8 +129,7 @@ def _validate(data: dict, path: pathlib.Path | None) -> Scene:
     name = head.get("name", path.stem if path else "scene")
     if not isinstance(name, str) or not _NAME_RE.match(name):
         raise ParameterError(
-            "scene.name must be 1-64 characters of letters, digits, '_', '-', '.' "
-            f"(got {name!r})"
+            f"scene.name must be 1-64 characters of letters, digits, '_', '-', '.' (got {name!r})"
         )
     description = head.get("description", "")
     if not isinstance(description, str):
