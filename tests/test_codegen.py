@@ -190,14 +190,14 @@ def test_exact_conversions_round_trip(rng):
         np.testing.assert_allclose(back[4:6], [ws, wa], atol=1e-14 / al**2)
 
 
-def test_regeneration_is_byte_identical(capsys):
+def test_regeneration_is_byte_identical(capsys, source_root):
     from truss.codegen.__main__ import main as codegen_main
-    from truss.codegen._generate import generated_files, repo_root
+    from truss.codegen._generate import generated_files
 
     # `python -m truss.codegen --check` (cached derivation) finds every file up to date ...
-    assert codegen_main(["--check"]) == 0, capsys.readouterr().out
+    assert codegen_main(["--check", "--root", str(source_root)]) == 0, capsys.readouterr().out
     # ... and a cold derivation (no cache) generates byte-identical text
-    root = repo_root()
+    root = source_root
     for rel, text in generated_files(cache=False).items():
         assert (root / rel).read_text(encoding="utf-8") == text, f"{rel} is out of date"
 
@@ -272,9 +272,7 @@ def test_generated_modules_import_only_numpy_and_math():
 
 
 @pytest.mark.skipif(shutil.which("c++") is None, reason="no C++ compiler")
-def test_cpp_headers_match_python(tmp_path, rng):
-    from truss.codegen._generate import repo_root
-
+def test_cpp_headers_match_python(tmp_path, rng, source_root):
     cases = {level: _random_point(level, rng) for level in MODEL_NAMES}
     lines = ["#include <cstdio>"]
     lines += [f'#include "generated/{level}.h"' for level in MODEL_NAMES]
@@ -308,7 +306,7 @@ def test_cpp_headers_match_python(tmp_path, rng):
             "-Wextra",
             "-Werror",
             "-I",
-            str(repo_root() / "cpp"),
+            str(source_root / "cpp"),
             str(src),
             "-o",
             str(exe),

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 
 from .. import _validate as v
@@ -28,6 +29,10 @@ class ArgumentParser(argparse.ArgumentParser):
     """An :class:`argparse.ArgumentParser` whose errors are a single line on stderr."""
 
     def error(self, message: str):  # noqa: D401 - argparse API
+        # "argument --beta: --beta must be ..." -> "--beta must be ..."
+        match = re.match(r"argument ([^:]+): (.*)$", message, flags=re.S)
+        if match and match.group(2).startswith(match.group(1).split("/")[0]):
+            message = match.group(2)
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 

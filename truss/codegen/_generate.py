@@ -13,8 +13,21 @@ __all__ = ["generated_files", "write_files", "check_files", "repo_root"]
 
 
 def repo_root() -> Path:
-    """The source tree root (the directory holding ``truss/`` and ``cpp/``)."""
-    return Path(__file__).resolve().parent.parent.parent
+    """The source tree root (the directory holding ``truss/`` and ``cpp/``).
+
+    Raises
+    ------
+    FileNotFoundError
+        If this package is installed outside a source tree (there is no ``cpp/generated``
+        beside it): pass the checkout's root explicitly (``--root``).
+    """
+    root = Path(__file__).resolve().parent.parent.parent
+    if not (root / "cpp" / "generated").is_dir():
+        raise FileNotFoundError(
+            f"no source tree at {root} (cpp/generated is missing): the installed package holds "
+            "only the Python side; pass the root of a checkout (--root DIR)"
+        )
+    return root
 
 
 def _exact_extras(extras: dict) -> dict:
