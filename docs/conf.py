@@ -40,11 +40,13 @@ html_static_path: list[str] = []
 import re  # noqa: E402
 
 _TICKS = re.compile(r"(``.+?``|:\w+:`[^`]+`|`[^`]+`_?)")
-_BARS = re.compile(r"(?<![\\\w])\|(?=[^\s|])([^|`\n]*?[^\s|\\])\|(?![\w|])")
+_BARS = re.compile(r"(?<![\\\w])\|(?=[^\s|])([^|`\n]*?[^\s|\\])\|(?!\|)")
 
 
 def _escape_bars(line: str) -> str:
-    if line.lstrip().startswith(("|", "+")) or "  " in line.strip():  # table rows
+    stripped = line.strip()
+    grid_row = stripped.startswith("+") or (stripped.startswith("|") and stripped.endswith("|"))
+    if grid_row or "  " in stripped:  # table rows: escaping would shift the columns
         return line
     parts = _TICKS.split(line)
     for i in range(0, len(parts), 2):

@@ -80,3 +80,63 @@ def print_json(obj) -> None:
     """Print ``obj`` as JSON (NaN/inf refused: they are never valid output)."""
     json.dump(obj, sys.stdout, indent=2, sort_keys=False, allow_nan=False)
     sys.stdout.write("\n")
+
+
+# Option groups shared by the truss commands (one definition, one help text, one range check).
+
+
+def add_truss_parameters(p) -> None:
+    """``--beta``, ``--l0c`` (dimensionless) and ``--t-osc`` (natural time units)."""
+    p.add_argument("--beta", type=positive("--beta"), default=0.110, help="beta (default 0.110)")
+    p.add_argument("--l0c", type=positive("--l0c"), default=0.655, help="L0C (default 0.655)")
+    p.add_argument(
+        "--t-osc",
+        type=positive("--t-osc"),
+        default=9.477,
+        help="the time unit t_osc in natural time units (default 9.477)",
+    )
+
+
+def add_start_options(p, *, protocol: str = "rest") -> None:
+    """``--mu0``, ``--protocol`` and ``--t-ramp`` of an unloading experiment."""
+    p.add_argument(
+        "--mu0",
+        type=finite("--mu0"),
+        default=0.35,
+        help="initial end-shortening, > mu_c (default 0.35)",
+    )
+    note = " (no start-up oscillation)" if protocol == "slow-manifold" else ""
+    p.add_argument(
+        "--protocol",
+        choices=("rest", "slow-manifold", "ramp"),
+        default=protocol,
+        help=f"start protocol (default {protocol}{note})",
+    )
+    p.add_argument(
+        "--t-ramp",
+        type=positive("--t-ramp"),
+        default=1.0,
+        help="ramp duration for --protocol ramp, in --time-unit (default 1)",
+    )
+
+
+def add_model_options(p) -> None:
+    """``--model``, ``--alpha`` (radians, exact model) and ``--window`` of max |ψ_A|."""
+    p.add_argument(
+        "--model",
+        choices=("linear", "quartic", "exact"),
+        default="linear",
+        help="model level (default linear: the paper's dyn1B/dyn2B)",
+    )
+    p.add_argument(
+        "--alpha",
+        type=in_range("--alpha", 0, 1, lo_open=True, hi_open=True),
+        default=None,
+        help="clamp angle alpha in radians (exact model only)",
+    )
+    p.add_argument(
+        "--window",
+        choices=("to-snap", "through-snap"),
+        default="through-snap",
+        help="window of max |psi_A| (default through-snap: t_snap + one t_osc)",
+    )

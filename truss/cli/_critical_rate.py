@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ._args import finite, in_range, positive, print_json
+from ._args import add_start_options, add_truss_parameters, in_range, print_json
 
 
 def register(subparsers) -> None:
@@ -15,32 +15,8 @@ def register(subparsers) -> None:
         "--time-unit: 't_osc' (per t_osc and per t_osc^2, the paper's unit, default) or "
         "'natural' (per natural time t^ = alpha sqrt(k/m) t); both are in the JSON output.",
     )
-    p.add_argument(
-        "--mu0",
-        type=finite("--mu0"),
-        default=0.35,
-        help="initial end-shortening, > mu_c (default 0.35)",
-    )
-    p.add_argument(
-        "--protocol",
-        choices=("rest", "slow-manifold", "ramp"),
-        default="slow-manifold",
-        help="start protocol (default slow-manifold: no start-up oscillation)",
-    )
-    p.add_argument(
-        "--t-ramp",
-        type=positive("--t-ramp"),
-        default=1.0,
-        help="ramp duration for --protocol ramp, in --time-unit (default 1)",
-    )
-    p.add_argument("--beta", type=positive("--beta"), default=0.110, help="beta (default 0.110)")
-    p.add_argument("--l0c", type=positive("--l0c"), default=0.655, help="L0C (default 0.655)")
-    p.add_argument(
-        "--t-osc",
-        type=positive("--t-osc"),
-        default=9.477,
-        help="the time unit t_osc in natural time units (default 9.477)",
-    )
+    add_start_options(p, protocol="slow-manifold")
+    add_truss_parameters(p)
     p.add_argument(
         "--time-unit",
         choices=("t_osc", "natural"),

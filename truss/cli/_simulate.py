@@ -2,7 +2,15 @@
 
 from __future__ import annotations
 
-from ._args import finite, in_range, nonnegative, positive, print_json
+from ._args import (
+    add_model_options,
+    add_truss_parameters,
+    finite,
+    in_range,
+    nonnegative,
+    positive,
+    print_json,
+)
 
 
 def register(subparsers) -> None:
@@ -68,32 +76,8 @@ def register(subparsers) -> None:
         default=1.0,
         help="ramp duration for --protocol ramp, in --time-unit (default 1)",
     )
-    p.add_argument(
-        "--model",
-        choices=("linear", "quartic", "exact"),
-        default="linear",
-        help="model level (default linear: the paper's dyn1B/dyn2B)",
-    )
-    p.add_argument(
-        "--alpha",
-        type=in_range("--alpha", 0, 1, lo_open=True, hi_open=True),
-        default=None,
-        help="clamp angle alpha in radians (exact model only)",
-    )
-    p.add_argument(
-        "--window",
-        choices=("to-snap", "through-snap"),
-        default="through-snap",
-        help="window of max |psi_A| (default through-snap: t_snap + one t_osc)",
-    )
-    p.add_argument("--beta", type=positive("--beta"), default=0.110, help="beta (default 0.110)")
-    p.add_argument("--l0c", type=positive("--l0c"), default=0.655, help="L0C (default 0.655)")
-    p.add_argument(
-        "--t-osc",
-        type=positive("--t-osc"),
-        default=9.477,
-        help="the time unit t_osc in natural time units (default 9.477)",
-    )
+    add_model_options(p)
+    add_truss_parameters(p)
     p.add_argument(
         "--time-unit",
         choices=("t_osc", "natural"),

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ._args import finite, in_range, positive, print_json
+from ._args import add_truss_parameters, finite, in_range, print_json
 
 
 def register(subparsers) -> None:
@@ -15,14 +15,7 @@ def register(subparsers) -> None:
         "periods of each mode about each state at --mu. Periods are printed in natural time "
         "units (t^ = alpha sqrt(k/m) t) and in units of t_osc.",
     )
-    p.add_argument("--beta", type=positive("--beta"), default=0.110, help="beta (default 0.110)")
-    p.add_argument("--l0c", type=positive("--l0c"), default=0.655, help="L0C (default 0.655)")
-    p.add_argument(
-        "--t-osc",
-        type=positive("--t-osc"),
-        default=9.477,
-        help="the time unit t_osc in natural time units (default 9.477)",
-    )
+    add_truss_parameters(p)
     p.add_argument(
         "--mu",
         type=finite("--mu"),

@@ -4,7 +4,14 @@ from __future__ import annotations
 
 import argparse
 
-from ._args import finite, in_range, int_in_range, positive, print_json
+from ._args import (
+    add_model_options,
+    add_start_options,
+    add_truss_parameters,
+    in_range,
+    int_in_range,
+    print_json,
+)
 
 _GRID_HELP = "a list 'a,b,c', a range 'lo:hi:n' or a log range 'lo:hi:n:log'"
 
@@ -68,50 +75,9 @@ def register(subparsers) -> None:
         action="store_true",
         help="also report/save the phase envelope (max over phases)",
     )
-    p.add_argument(
-        "--mu0",
-        type=finite("--mu0"),
-        default=0.35,
-        help="initial end-shortening, > mu_c (default 0.35)",
-    )
-    p.add_argument(
-        "--protocol",
-        choices=("rest", "slow-manifold", "ramp"),
-        default="rest",
-        help="start protocol (default rest)",
-    )
-    p.add_argument(
-        "--t-ramp",
-        type=positive("--t-ramp"),
-        default=1.0,
-        help="ramp duration for --protocol ramp, in --time-unit (default 1)",
-    )
-    p.add_argument(
-        "--model",
-        choices=("linear", "quartic", "exact"),
-        default="linear",
-        help="model level (default linear: the paper's dyn1B/dyn2B)",
-    )
-    p.add_argument(
-        "--alpha",
-        type=in_range("--alpha", 0, 1, lo_open=True, hi_open=True),
-        default=None,
-        help="clamp angle alpha in radians (exact model only)",
-    )
-    p.add_argument(
-        "--window",
-        choices=("to-snap", "through-snap"),
-        default="through-snap",
-        help="window of max |psi_A| (default through-snap: t_snap + one t_osc)",
-    )
-    p.add_argument("--beta", type=positive("--beta"), default=0.110, help="beta (default 0.110)")
-    p.add_argument("--l0c", type=positive("--l0c"), default=0.655, help="L0C (default 0.655)")
-    p.add_argument(
-        "--t-osc",
-        type=positive("--t-osc"),
-        default=9.477,
-        help="the time unit t_osc in natural time units (default 9.477)",
-    )
+    add_start_options(p)
+    add_model_options(p)
+    add_truss_parameters(p)
     p.add_argument(
         "--time-unit",
         choices=("t_osc", "natural"),

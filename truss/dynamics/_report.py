@@ -113,7 +113,7 @@ def _fast_ok(method: str, model_level: str) -> bool:
         from . import _fast
 
         ok = model_level in _fast.available_models()
-    except Exception:  # noqa: BLE001 - any failure to load the compiled path means "not available"
+    except ParameterError:  # truss._odecore is not built: use the reference path
         ok = False
     if method == "fast" and not ok:
         raise ParameterError("dynamics.method = 'fast' but the compiled fast path is not built")
