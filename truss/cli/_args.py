@@ -140,3 +140,19 @@ def add_model_options(p) -> None:
         default="through-snap",
         help="window of max |psi_A| (default through-snap: t_snap + one t_osc)",
     )
+
+
+def add_tolerances(p) -> None:
+    """``--rtol`` and ``--atol`` of the integrators (SciPy's error norm, both paths)."""
+    p.add_argument(
+        "--rtol",
+        type=in_range("--rtol", 1e-14, 1e-2),
+        default=1e-10,
+        help="relative tolerance of DOP853, in [1e-14, 1e-2] (default 1e-10)",
+    )
+    p.add_argument(
+        "--atol",
+        type=in_range("--atol", 0, 1e-2, lo_open=True),
+        default=1e-12,
+        help="absolute tolerance, in (0, 1e-2] (default 1e-12)",
+    )

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from ._args import (
     add_model_options,
+    add_tolerances,
     add_truss_parameters,
     finite,
     in_range,
@@ -84,18 +85,7 @@ def register(subparsers) -> None:
         default="t_osc",
         help="unit of --rate, --t-ramp and output times (default t_osc)",
     )
-    p.add_argument(
-        "--rtol",
-        type=in_range("--rtol", 0, 1e-2, lo_open=True),
-        default=1e-10,
-        help="relative tolerance (default 1e-10)",
-    )
-    p.add_argument(
-        "--atol",
-        type=in_range("--atol", 0, 1e-2, lo_open=True),
-        default=1e-12,
-        help="absolute tolerance (default 1e-12)",
-    )
+    add_tolerances(p)
     p.add_argument(
         "--method",
         choices=("reference", "fast"),

@@ -7,8 +7,8 @@ import argparse
 from ._args import (
     add_model_options,
     add_start_options,
+    add_tolerances,
     add_truss_parameters,
-    in_range,
     int_in_range,
     print_json,
 )
@@ -84,18 +84,7 @@ def register(subparsers) -> None:
         default="t_osc",
         help="unit of --rates, --t-ramp and output times (default t_osc)",
     )
-    p.add_argument(
-        "--rtol",
-        type=in_range("--rtol", 1e-15, 1e-2),
-        default=1e-10,
-        help="relative tolerance of DOP853 (default 1e-10)",
-    )
-    p.add_argument(
-        "--atol",
-        type=in_range("--atol", 0, 1e-2, lo_open=True),
-        default=1e-12,
-        help="absolute tolerance (default 1e-12)",
-    )
+    add_tolerances(p)
     p.add_argument(
         "--method",
         choices=("fast", "reference"),

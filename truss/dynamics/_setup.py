@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -173,28 +174,38 @@ def make_experiment(
 
 
 def _start(exp: Experiment):
-    """Equilibrium at μ0, its slow-manifold direction dq/dμ and ω_A (per natural time)."""
+    """Equilibrium at μ0, its slow-manifold direction dq/dμ and ω_A (per natural time).
+
+    Depends only on the model and the static parameters, so it is computed once per set of them
+    (a sweep over rates and phases reuses it); the arrays are returned read-only.
+    """
+    return _start_cached(exp.model, exp.mu0, exp.dalpha, exp.beta, exp.l0c, exp.alpha)
+
+
+@lru_cache(maxsize=1024)
+def _start_cached(model, mu0, dalpha, beta, l0c, alpha):
     eq = equilibrium(
-        exp.mu0,
-        state="inverted",
-        dalpha=exp.dalpha,
-        model=exp.model,
-        beta=exp.beta,
-        l0c=exp.l0c,
-        alpha=exp.alpha,
+        mu0, state="inverted", dalpha=dalpha, model=model, beta=beta, l0c=l0c, alpha=alpha
     )
     if not eq.stable:
         raise ParameterError(
-            f"mu0={exp.mu0} is at or below the loss of stability of the inverted state for "
-            f"dalpha={exp.dalpha} (model {exp.model}); choose a larger mu0"
+            f"mu0={mu0} is at or below the loss of stability of the inverted state for "
+            f"dalpha={dalpha} (model {model}); choose a larger mu0"
         )
-    mod = load(exp.model)
-    h = 1e-6 * max(1.0, abs(exp.mu0))
-    Fmu = accel(mod, eq.q, exp.params(exp.mu0 + h)) - accel(mod, eq.q, exp.params(exp.mu0 - h))
+
+    def params(mu):
+        return param_vector(model, mu=mu, dalpha=dalpha, beta=beta, l0c=l0c, alpha=alpha)
+
+    mod = load(model)
+    h = 1e-6 * max(1.0, abs(mu0))
+    Fmu = accel(mod, eq.q, params(mu0 + h)) - accel(mod, eq.q, params(mu0 - h))
     Fmu /= 2 * h
-    dq_dmu = np.linalg.solve(accel_jacobian(mod, eq.q, exp.params(exp.mu0)), -Fmu)
+    dq_dmu = np.linalg.solve(accel_jacobian(mod, eq.q, params(mu0)), -Fmu)
     omega_a = eq.mode("antisymmetric").omega
-    return eq.q, dq_dmu, omega_a
+    q = np.array(eq.q, dtype=float)
+    for a in (q, dq_dmu):
+        a.setflags(write=False)
+    return q, dq_dmu, float(omega_a)
 
 
 def initial_state(exp: Experiment, rate_natural=None, phase=None) -> np.ndarray:
