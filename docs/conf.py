@@ -1,9 +1,8 @@
 """Sphinx configuration for the vmtruss documentation."""
 
-import os
-import sys
-
-sys.path.insert(0, os.path.abspath(".."))
+# The documentation is built against the *installed* package (``pip install ".[docs]"``), whose
+# compiled extensions the examples and autodoc need; set PYTHONPATH to build from a source tree
+# with in-place extensions instead.
 
 project = "vmtruss"
 author = "vmtruss developers"
