@@ -28,7 +28,7 @@ class CriticalEquation:
     c : float
         Forcing (dimensionless).
     kappa : float or None
-        f''(t*) per ``time_unit``² (None when only c is known).
+        f''(t*) per ``time_unit`` squared (None when only c is known).
     t_osc : float
         The paper's time unit, in natural time units.
     time_unit : {"t_osc", "natural"}
