@@ -95,15 +95,38 @@ def run_scene(scene: Scene, outdir: str | os.PathLike, *, progress=None) -> dict
     return summary
 
 
-def _markdown_section(name: str, result: dict, elapsed: float) -> list[str]:
-    lines = [f"## {name}", "", f"(computed in {elapsed:.1f} s)", ""]
-    files = result.get("files", [])
+def _fmt(value) -> str:
+    """A value for the Markdown report: floats to 6 significant digits, lists inline."""
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_fmt(v) for v in value) + "]"
+    if value is None:
+        return "—"
+    return str(value)
+
+
+def _markdown_items(result: dict, depth: int = 0) -> list[str]:
+    lines = []
     for key, value in result.items():
         if key == "files":
             continue
-        lines.append(f"- **{key}**: {json.dumps(value, allow_nan=False)}")
+        pad = "  " * depth
+        if isinstance(value, dict):
+            lines.append(f"{pad}- **{key}**:")
+            lines += _markdown_items(value, depth + 1)
+        elif isinstance(value, list) and value and all(isinstance(v, dict) for v in value):
+            lines.append(f"{pad}- **{key}**: {len(value)} entries (see summary.json)")
+        else:
+            lines.append(f"{pad}- **{key}**: {_fmt(value)}")
+    return lines
+
+
+def _markdown_section(name: str, result: dict, elapsed: float) -> list[str]:
+    lines = [f"## {name}", "", f"(computed in {elapsed:.1f} s; full values in summary.json)", ""]
+    lines += _markdown_items(result)
     lines.append("")
-    for f in files:
+    for f in result.get("files", []):
         if str(f).endswith(".png"):
             lines += [f"![{f}]({f})", ""]
         else:
