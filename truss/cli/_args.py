@@ -156,3 +156,13 @@ def add_tolerances(p) -> None:
         default=1e-12,
         help="absolute tolerance, in (0, 1e-2] (default 1e-12)",
     )
+
+
+def add_time_unit(p, applies_to: str) -> None:
+    """``--time-unit``: ``t_osc`` (the paper's t̃ = t̂/t_osc) or ``natural`` (t̂ = α√(k/m)·t)."""
+    p.add_argument(
+        "--time-unit",
+        choices=("t_osc", "natural"),
+        default="t_osc",
+        help=f"unit of {applies_to} (default t_osc)",
+    )

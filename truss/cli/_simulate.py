@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from ._args import (
     add_model_options,
+    add_start_options,
+    add_time_unit,
     add_tolerances,
     add_truss_parameters,
     finite,
@@ -28,12 +30,6 @@ def register(subparsers) -> None:
         type=positive("--rate"),
         required=True,
         help="unloading rate |dmu/dt| > 0, per --time-unit (per t_osc by default)",
-    )
-    p.add_argument(
-        "--mu0",
-        type=finite("--mu0"),
-        default=0.35,
-        help="initial end-shortening, > mu_c (default 0.35)",
     )
     p.add_argument(
         "--dalpha",
@@ -65,26 +61,10 @@ def register(subparsers) -> None:
         default=0,
         help="if > 0: also the phase envelope over this many phases",
     )
-    p.add_argument(
-        "--protocol",
-        choices=("rest", "slow-manifold", "ramp"),
-        default="rest",
-        help="start protocol (default rest)",
-    )
-    p.add_argument(
-        "--t-ramp",
-        type=positive("--t-ramp"),
-        default=1.0,
-        help="ramp duration for --protocol ramp, in --time-unit (default 1)",
-    )
+    add_start_options(p)
     add_model_options(p)
     add_truss_parameters(p)
-    p.add_argument(
-        "--time-unit",
-        choices=("t_osc", "natural"),
-        default="t_osc",
-        help="unit of --rate, --t-ramp and output times (default t_osc)",
-    )
+    add_time_unit(p, "--rate, --t-ramp and output times")
     add_tolerances(p)
     p.add_argument(
         "--method",

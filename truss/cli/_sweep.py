@@ -7,6 +7,7 @@ import argparse
 from ._args import (
     add_model_options,
     add_start_options,
+    add_time_unit,
     add_tolerances,
     add_truss_parameters,
     int_in_range,
@@ -78,12 +79,7 @@ def register(subparsers) -> None:
     add_start_options(p)
     add_model_options(p)
     add_truss_parameters(p)
-    p.add_argument(
-        "--time-unit",
-        choices=("t_osc", "natural"),
-        default="t_osc",
-        help="unit of --rates, --t-ramp and output times (default t_osc)",
-    )
+    add_time_unit(p, "--rates, --t-ramp and output times")
     add_tolerances(p)
     p.add_argument(
         "--method",
