@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import mpmath as mp
 import numpy as np
 
-from truss._validate import as_finite, as_positive
+from truss.validation import as_finite, as_positive
 
 from ._ode import solve_dop853
 from ._solution import CriticalSolution

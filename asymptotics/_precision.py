@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 
-from truss._validate import as_int_in_range
+from truss.validation import as_int_in_range
 
 __all__ = [
     "MIN_DIGITS",

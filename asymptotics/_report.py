@@ -8,7 +8,7 @@ import pathlib
 
 import numpy as np
 
-from truss._validate import ParameterError, as_choice, as_in_range, as_int_in_range
+from truss.validation import ParameterError, as_choice, as_in_range, as_int_in_range
 
 from ._constants import PAPER_VALUES
 

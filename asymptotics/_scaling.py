@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from truss._validate import as_choice, as_positive
+from truss.validation import as_choice, as_positive
 
 from ._constants import PAPER_VALUES
 

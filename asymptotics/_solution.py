@@ -22,7 +22,7 @@ from __future__ import annotations
 import mpmath as mp
 import numpy as np
 
-from truss._validate import ParameterError, as_choice, as_finite, as_positive
+from truss.validation import ParameterError, as_choice, as_finite, as_positive
 
 from . import _basis
 from ._precision import check_digits, working_dps

@@ -22,7 +22,7 @@ unit (``time_unit="t_osc"`` or ``"natural"``); angles are multiples of the clamp
 ``import truss`` does not import SymPy.
 """
 
-from ._validate import ParameterError
+from .validation import ParameterError
 from .codegen import load_model
 from .dynamics import critical_rate, phase_envelope, simulate
 from .scenes import load_scene

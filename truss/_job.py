@@ -16,7 +16,7 @@ import shutil
 import tempfile
 import time
 
-from ._validate import ParameterError
+from .validation import ParameterError
 from .scenes import SECTION_PROVIDERS, Scene
 
 __all__ = ["run_scene"]

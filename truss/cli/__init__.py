@@ -53,7 +53,7 @@ def _build_parser() -> ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``vmtruss`` console script; returns the exit status."""
-    from .._validate import ParameterError
+    from ..validation import ParameterError
 
     parser = _build_parser()
     args = parser.parse_args(argv)

@@ -7,7 +7,7 @@ import json
 import re
 import sys
 
-from .. import _validate as v
+from .. import validation as v
 
 __all__ = [
     "ArgumentParser",

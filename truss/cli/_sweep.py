@@ -19,7 +19,7 @@ _GRID_HELP = "a list 'a,b,c', a range 'lo:hi:n' or a log range 'lo:hi:n:log'"
 
 def _grid(name):
     def convert(text):
-        from .._validate import ParameterError
+        from ..validation import ParameterError
         from ..sweeps._grid import parse_grid
 
         try:

@@ -35,7 +35,7 @@ def load_model(name: str):
     energies in units of k l0² α⁴); ``exact`` also has ``to_reduced``, ``from_reduced`` and
     ``from_widths``.
     """
-    from .._validate import as_choice
+    from ..validation import as_choice
 
     as_choice("model", name, MODEL_NAMES)
     return importlib.import_module(f"truss._generated.{name}")

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from .._validate import ParameterError, as_choice, as_in_range
+from ..validation import ParameterError, as_choice, as_in_range
 from ..statics._models import coefficients, load
 from . import _setup
 from ._protocols import mu_of_t, mudot_of_t

@@ -26,7 +26,7 @@ from functools import cache, lru_cache
 
 import numpy as np
 
-from .._validate import ParameterError, as_choice, as_in_range, as_int_in_range, as_positive
+from ..validation import ParameterError, as_choice, as_in_range, as_int_in_range, as_positive
 from ._protocols import MU_STOP, PROTOCOLS, T_STOP_EXTRA, WINDOWS, t_stop
 
 __all__ = ["FAST_MODELS", "integrate_fast", "integrate_fast_batch", "available_models"]

@@ -28,7 +28,7 @@ import pathlib
 
 import numpy as np
 
-from .._validate import (
+from ..validation import (
     ParameterError,
     as_choice,
     as_in_range,

@@ -7,7 +7,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .._validate import ParameterError, as_choice, as_finite, as_nonnegative, as_positive
+from ..validation import ParameterError, as_choice, as_finite, as_nonnegative, as_positive
 from ..statics import _closed_form as cf
 from ..statics._api import equilibrium, from_reduced, to_reduced
 from ..statics._equilibrium import accel, accel_jacobian

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import ParameterError, as_choice, as_in_range, as_int_in_range
+from ..validation import ParameterError, as_choice, as_in_range, as_int_in_range
 from . import _setup
 from ._protocols import t_stop, window_end
 from ._reference import INTEGRATORS, Trajectory, integrate, max_abs_on

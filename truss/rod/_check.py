@@ -37,7 +37,7 @@ import math
 
 import numpy as np
 
-from .._validate import as_choice, as_in_range, as_int_in_range, as_positive
+from ..validation import as_choice, as_in_range, as_int_in_range, as_positive
 from ._model import ArchSpec, Protocol
 from ._run import antisymmetric_period, critical_mu, equilibrium, fold_mu, run
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import contextlib
 
-from .._validate import ParameterError
+from ..validation import ParameterError
 
 __all__ = ["RodSolverError", "core", "translate_errors", "make_config"]
 

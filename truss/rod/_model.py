@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import (
+from ..validation import (
     ParameterError,
     as_choice,
     as_finite,

@@ -30,7 +30,7 @@ import csv
 import math
 import pathlib
 
-from .._validate import ParameterError, as_choice, as_in_range, as_int_in_range
+from ..validation import ParameterError, as_choice, as_in_range, as_int_in_range
 
 __all__ = ["validate_scene_section", "write_report_section", "DEFAULTS"]
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validate import ParameterError, as_choice
+from ..validation import ParameterError, as_choice
 from ._core import RodSolverError, core, make_config, translate_errors
 from ._measure import abs_max, half_peak_to_peak
 from ._model import ArchSpec, Protocol, RodResult

@@ -17,7 +17,7 @@ import re
 import tomllib
 from dataclasses import dataclass, field
 
-from .._validate import ParameterError, as_positive
+from ..validation import ParameterError, as_positive
 
 __all__ = ["Scene", "load_scene", "shipped_scenes", "SECTION_PROVIDERS"]
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import ParameterError, as_choice, as_finite, as_positive
+from ..validation import ParameterError, as_choice, as_finite, as_positive
 from . import _closed_form as cf
 from ._continuation import Branch, continue_branch
 from ._equilibrium import Equilibrium, analyse, newton_equilibrium

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import ParameterError
+from ..validation import ParameterError
 
 __all__ = ["Mode", "Equilibrium", "accel", "accel_jacobian", "newton_equilibrium", "analyse"]
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 
-from .._validate import ParameterError, as_choice, as_finite, as_positive
+from ..validation import ParameterError, as_choice, as_finite, as_positive
 
 __all__ = [
     "MODELS",

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validate import ParameterError, as_finite
+from ..validation import ParameterError, as_finite
 from ._grid import phase_grid
 
 __all__ = ["phase_envelope", "growth_surface"]

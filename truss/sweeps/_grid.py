@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .._validate import ParameterError, as_finite, as_int_in_range
+from ..validation import ParameterError, as_finite, as_int_in_range
 
 __all__ = ["parse_grid", "as_axis", "phase_grid"]
 

@@ -14,7 +14,7 @@ import os
 
 import numpy as np
 
-from .._validate import ParameterError, as_choice, as_int_in_range
+from ..validation import ParameterError, as_choice, as_int_in_range
 from ._grid import as_axis
 
 __all__ = ["sweep", "METHODS"]

@@ -1,4 +1,4 @@
-"""Parameter validation shared by the API, the CLI and scene files.
+"""Parameter validation shared by the API, the CLI and scene files (truss and asymptotics).
 
 Every check raises :class:`ParameterError`, whose message names the parameter, the allowed
 range and the value received, e.g. ``beta must be a finite number > 0 (got -1.0)``.
