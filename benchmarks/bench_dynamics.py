@@ -55,22 +55,21 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
 
     from truss import _odecore
-    from truss.dynamics import _setup
-    from truss.dynamics._fast import _fcoef, integrate_fast, integrate_fast_batch
+    from truss.dynamics import Experiment, integrate_fast, integrate_fast_batch
     from truss.dynamics._protocols import window_end
     from truss.dynamics._reference import integrate, max_abs_on
     from truss.sweeps import phase_grid, sweep
 
     rep_ref = 3 if args.quick else 7
     rep_fast = 5 if args.quick else 15
-    exp = _setup.make_experiment(args.rate, mu0=0.35, dalpha=1e-3, psi_a0=1e-3, phase=0.7)
-    y0 = np.asarray(_setup.initial_state(exp), dtype=float)
+    exp = Experiment(rate=args.rate, mu0=0.35, dalpha=1e-3, psi_a0=1e-3, phase=0.7)
+    y0 = np.asarray(exp.y0, dtype=float)
     params = np.asarray(exp.params(exp.mu0), dtype=float)
-    b1, b2, b3 = _fcoef(exp.beta, exp.l0c)
+    b1, b2, b3 = (exp.coefficients[k] for k in ("b1", "b2", "b3"))
     t_stop = (exp.mu0 + 1.0) / exp.rate_natural
 
     def ref(rtol, atol):
-        traj = integrate(exp, y0, rtol=rtol, atol=atol)
+        traj = integrate(exp.replace(rtol=rtol, atol=atol), y0)
         t1 = window_end("through-snap", traj.t_snap, exp.t_osc)
         return max_abs_on(traj, 1, 0.0, t1)[0], len(traj.ts) - 1
 
@@ -133,8 +132,8 @@ def main(argv=None) -> int:
     # 10,000 (rate x phase) runs, rtol 1e-8.
     rates = np.geomspace(0.05, 3.0, 100)
     phases = phase_grid(100)
-    exp_s = _setup.make_experiment(1.0, mu0=0.35, dalpha=1e-3, psi_a0=1e-3)
-    ys = _setup.initial_state(exp_s, rates[:, None] / exp_s.unit_scale, phases[None, :])
+    exp_s = Experiment(rate=1.0, mu0=0.35, dalpha=1e-3, psi_a0=1e-3)
+    ys = exp_s.initial_states(rates[:, None] / exp_s.unit_scale, phases[None, :])
     ys = np.ascontiguousarray(ys.reshape(-1, ys.shape[-1]))
     rnat = np.repeat(rates / exp_s.unit_scale, phases.size)
 

@@ -15,8 +15,14 @@ import pytest
 
 oc = pytest.importorskip("truss._odecore")
 from truss import ParameterError  # noqa: E402
-from truss.dynamics import _setup, critical_rate, simulate  # noqa: E402
-from truss.dynamics._fast import available_models, integrate_fast, integrate_fast_batch  # noqa: E402
+from truss.dynamics import (  # noqa: E402
+    Experiment,
+    available_models,
+    critical_rate,
+    integrate_fast,
+    integrate_fast_batch,
+    simulate,
+)
 
 pytestmark = pytest.mark.skipif(
     "linear" not in oc.models(), reason="generated headers not compiled into truss._odecore"
@@ -140,8 +146,8 @@ def test_min_f_changes_sign_at_the_critical_rate(rate_c):
     # f = b1 - b2 mu + b3 psi_S^2 over the trajectory is > 0 just above |mu_dot|_c and < 0 just
     # below (relative offset 1e-6; d f_min / d rate is O(1), so |f_min| ~ 1e-7 there, far
     # above the 1e-12 integration error at rtol 1e-12).
-    exp = _setup.make_experiment(rate_c.rate, mu0=rate_c.mu0, protocol=rate_c.protocol)
-    y0 = _setup.initial_state(exp)
+    exp = Experiment(rate=rate_c.rate, mu0=rate_c.mu0, protocol=rate_c.protocol)
+    y0 = exp.y0
     p = exp.params(exp.mu0)
     fmins = []
     for rel in (-1e-6, 1e-6):
@@ -169,14 +175,14 @@ def test_perfect_truss_keeps_psi_a_identically_zero():
 def test_sign_of_imperfection_flips_psi_a():
     # Symmetry psi_A -> -psi_A with delta alpha -> -delta alpha: exact in the equations, and the
     # integrator takes the same steps (the error norm uses |y|), so bitwise equal magnitudes.
-    exp_p = _setup.make_experiment(0.3, dalpha=1e-2)
-    exp_m = _setup.make_experiment(0.3, dalpha=-1e-2)
+    exp_p = Experiment(rate=0.3, dalpha=1e-2)
+    exp_m = Experiment(rate=0.3, dalpha=-1e-2)
     outs = []
     for exp in (exp_p, exp_m):
         outs.append(
             integrate_fast(
                 "linear",
-                _setup.initial_state(exp),
+                exp.y0,
                 exp.params(exp.mu0),
                 mu0=exp.mu0,
                 rate_natural=exp.rate_natural,
@@ -187,10 +193,10 @@ def test_sign_of_imperfection_flips_psi_a():
 
 
 def test_batch_equals_serial_exactly_on_the_truss(rng):
-    exp = _setup.make_experiment(0.2, dalpha=1e-3, psi_a0=1e-3)
+    exp = Experiment(rate=0.2, dalpha=1e-3, psi_a0=1e-3)
     rates = rng.uniform(0.02, 0.3, 40)
     phases = rng.uniform(0, 2 * np.pi, 40)
-    y0 = _setup.initial_state(exp, rates, phases)
+    y0 = exp.initial_states(rates, phases)
     p = np.asarray(exp.params(exp.mu0))
     kw = dict(mu0=exp.mu0, window="through-snap", t_osc=exp.t_osc, rtol=1e-9, atol=1e-12)
     batch = integrate_fast_batch("linear", y0, p, rate_natural=rates, n_threads=2, **kw)
@@ -252,16 +258,16 @@ def test_exact_model_fast_path_matches_solve_ivp_on_generated_rhs():
     ],
 )
 def test_bad_input_raises_parameter_error(kw, match):
-    exp = _setup.make_experiment(0.3)
+    exp = Experiment(rate=0.3)
     base = dict(mu0=exp.mu0, rate_natural=exp.rate_natural)
     base.update(kw)
     with pytest.raises(ParameterError, match=match):
-        integrate_fast("linear", _setup.initial_state(exp), exp.params(exp.mu0), **base)
+        integrate_fast("linear", exp.y0, exp.params(exp.mu0), **base)
 
 
 def test_non_finite_state_and_unknown_model_are_errors():
-    exp = _setup.make_experiment(0.3)
-    y0 = np.array(_setup.initial_state(exp), dtype=float)
+    exp = Experiment(rate=0.3)
+    y0 = np.array(exp.y0, dtype=float)
     y0[2] = np.inf
     with pytest.raises(ParameterError, match="finite"):
         integrate_fast("linear", y0, exp.params(exp.mu0), mu0=0.35, rate_natural=0.03)
@@ -271,8 +277,8 @@ def test_non_finite_state_and_unknown_model_are_errors():
 
 def test_no_snap_is_an_error_not_a_silent_result():
     # t_end (natural time) before the snap: an error, not a result with NaN in it.
-    exp = _setup.make_experiment(0.3)
-    y0, p = _setup.initial_state(exp), exp.params(exp.mu0)
+    exp = Experiment(rate=0.3)
+    y0, p = exp.y0, exp.params(exp.mu0)
     kw = dict(mu0=0.35, rate_natural=exp.rate_natural, t_end=1.0)
     with pytest.raises(RuntimeError, match="no snap"):
         integrate_fast("linear", y0, p, **kw)
@@ -284,8 +290,8 @@ def test_through_snap_window_extends_past_t_end():
     # t_end only bounds the search for the snap: with t_end just after the snap the
     # through-snap window still ends one t_osc after it, as in the reference path (whose
     # second segment runs there).
-    exp = _setup.make_experiment(3.0, dalpha=1e-3, psi_a0=1e-3)
-    y0, p = _setup.initial_state(exp), exp.params(exp.mu0)
+    exp = Experiment(rate=3.0, dalpha=1e-3, psi_a0=1e-3)
+    y0, p = exp.y0, exp.params(exp.mu0)
     kw = dict(mu0=exp.mu0, rate_natural=exp.rate_natural, t_osc=exp.t_osc)
     t_snap = integrate_fast("linear", y0, p, **kw)["t_snap"]
     out = integrate_fast("linear", y0, p, t_end=t_snap + 0.1, **kw)
@@ -300,8 +306,8 @@ def test_fast_trajectory_matches_reference_dense_output():
     # component's magnitude over the trajectory).
     from truss.dynamics._reference import integrate
 
-    exp = _setup.make_experiment(0.1, dalpha=1e-3, psi_a0=1e-3, phase=0.4)
-    y0 = _setup.initial_state(exp)
+    exp = Experiment(rate=0.1, dalpha=1e-3, psi_a0=1e-3, phase=0.4)
+    y0 = exp.y0
     out = integrate_fast(
         "linear",
         y0,
@@ -312,7 +318,7 @@ def test_fast_trajectory_matches_reference_dense_output():
         rtol=RTOL,
         atol=ATOL,
     )
-    ref = integrate(exp, y0, rtol=RTOL, atol=ATOL)(out["t"])
+    ref = integrate(exp.replace(rtol=RTOL, atol=ATOL), y0)(out["t"])
     scale = np.abs(ref).max(axis=1, keepdims=True)
     err = np.abs(out["y"] - ref) / (ATOL + RTOL * scale)
     assert out["t"][-1] == out["window_end"]
@@ -325,8 +331,8 @@ def test_error_in_max_psi_a_is_proportional_to_the_tolerance():
     # (rtol 1e-13) stays below 10 rtol for rtol = 1e-7 .. 1e-11 (measured: 0.2 .. 2.5 rtol;
     # DOP853's global error is not monotonic in rtol, so only a bound is meaningful), and the
     # tightest tolerance is 1e3 times more accurate than the loosest.
-    exp = _setup.make_experiment(0.05, dalpha=1e-3, psi_a0=1e-3, phase=0.7)
-    y0, p = _setup.initial_state(exp), exp.params(exp.mu0)
+    exp = Experiment(rate=0.05, dalpha=1e-3, psi_a0=1e-3, phase=0.7)
+    y0, p = exp.y0, exp.params(exp.mu0)
     kw = dict(mu0=exp.mu0, rate_natural=exp.rate_natural, t_osc=exp.t_osc, trajectory=False)
     ref = integrate_fast("linear", y0, p, rtol=1e-13, atol=1e-16, **kw)
     assert 0 < ref["t_max"] < ref["t_snap"]  # an interior extremum, not an end point

@@ -16,21 +16,30 @@ Sub-packages (each re-exports its public API):
     The discrete-elastic-rod model of the arch and the truss-versus-rod check.
 ``truss.scenes``
     TOML scene files of the main job (``vmtruss run``).
+``truss.constants``
+    The paper's named constants (``T_OSC = 9.477``, ``T_STAR = 0.108``, β, L0C, μ_c, μ*).
+``truss.validation``
+    Parameter checks shared by the API, the CLI and scene files (:class:`ParameterError`).
+
+One :class:`Experiment` (``truss.Experiment``, frozen, with ``replace(...)``) describes an
+unloading experiment and is carried through ``simulate``, ``critical_rate``, ``phase_envelope``,
+``truss.sweeps.sweep`` and ``truss.rod.check``.
 
 Conventions: natural time ``t̂ = α√(k/m)·t``; the paper's time ``t̃ = t̂/t_osc``; rates say their
 unit (``time_unit="t_osc"`` or ``"natural"``); angles are multiples of the clamp angle α.
 ``import truss`` does not import SymPy.
 """
 
-from .validation import ParameterError
 from .codegen import load_model
-from .dynamics import critical_rate, phase_envelope, simulate
+from .dynamics import Experiment, critical_rate, phase_envelope, simulate
 from .scenes import load_scene
 from .statics import critical_points, equilibrium
+from .validation import ParameterError
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "Experiment",
     "ParameterError",
     "__version__",
     "critical_points",

@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import re
 import sys
 
 from .. import validation as v
+from ..constants import BETA, L0C, T_OSC
+from ..dynamics import PROTOCOLS, TIME_UNITS, WINDOWS
+from ..statics import MODELS
 
 __all__ = [
     "ArgumentParser",
@@ -18,6 +22,14 @@ __all__ = [
     "in_range",
     "int_in_range",
     "print_json",
+    "add_experiment_file",
+    "add_truss_parameters",
+    "add_start_options",
+    "add_model_options",
+    "add_tolerances",
+    "add_time_unit",
+    "read_experiment_file",
+    "experiment_from_args",
 ]
 
 
@@ -83,17 +95,32 @@ def print_json(obj) -> None:
 
 
 # Option groups shared by the truss commands (one definition, one help text, one range check).
+# Options that are fields of truss.Experiment default to None: the experiment's value is then
+# taken from --experiment FILE, the command's own default, or the Experiment's default, in this
+# order (experiment_from_args).
+
+
+def add_experiment_file(p) -> None:
+    """``--experiment FILE``: the fields of a :class:`truss.Experiment` (JSON or TOML)."""
+    p.add_argument(
+        "--experiment",
+        metavar="FILE",
+        default=None,
+        help="read the experiment from FILE (a JSON object or a TOML table of truss.Experiment "
+        "fields, e.g. the 'experiment' of a --json output); options given on the command line "
+        "replace its fields",
+    )
 
 
 def add_truss_parameters(p) -> None:
     """``--beta``, ``--l0c`` (dimensionless) and ``--t-osc`` (natural time units)."""
-    p.add_argument("--beta", type=positive("--beta"), default=0.110, help="beta (default 0.110)")
-    p.add_argument("--l0c", type=positive("--l0c"), default=0.655, help="L0C (default 0.655)")
+    p.add_argument("--beta", type=positive("--beta"), default=None, help=f"beta (default {BETA})")
+    p.add_argument("--l0c", type=positive("--l0c"), default=None, help=f"L0C (default {L0C})")
     p.add_argument(
         "--t-osc",
         type=positive("--t-osc"),
-        default=9.477,
-        help="the time unit t_osc in natural time units (default 9.477)",
+        default=None,
+        help=f"the time unit t_osc in natural time units (default {T_OSC})",
     )
 
 
@@ -102,20 +129,20 @@ def add_start_options(p, *, protocol: str = "rest") -> None:
     p.add_argument(
         "--mu0",
         type=finite("--mu0"),
-        default=0.35,
+        default=None,
         help="initial end-shortening, > mu_c (default 0.35)",
     )
     note = " (no start-up oscillation)" if protocol == "slow-manifold" else ""
     p.add_argument(
         "--protocol",
-        choices=("rest", "slow-manifold", "ramp"),
-        default=protocol,
+        choices=PROTOCOLS,
+        default=None,
         help=f"start protocol (default {protocol}{note})",
     )
     p.add_argument(
         "--t-ramp",
         type=positive("--t-ramp"),
-        default=1.0,
+        default=None,
         help="ramp duration for --protocol ramp, in --time-unit (default 1)",
     )
 
@@ -124,8 +151,8 @@ def add_model_options(p) -> None:
     """``--model``, ``--alpha`` (radians, exact model) and ``--window`` of max |ψ_A|."""
     p.add_argument(
         "--model",
-        choices=("linear", "quartic", "exact"),
-        default="linear",
+        choices=MODELS,
+        default=None,
         help="model level (default linear: the paper's dyn1B/dyn2B)",
     )
     p.add_argument(
@@ -136,25 +163,25 @@ def add_model_options(p) -> None:
     )
     p.add_argument(
         "--window",
-        choices=("to-snap", "through-snap"),
-        default="through-snap",
+        choices=WINDOWS,
+        default=None,
         help="window of max |psi_A| (default through-snap: t_snap + one t_osc)",
     )
 
 
-def add_tolerances(p) -> None:
+def add_tolerances(p, *, rtol: float = 1e-10, atol: float = 1e-12) -> None:
     """``--rtol`` and ``--atol`` of the integrators (SciPy's error norm, both paths)."""
     p.add_argument(
         "--rtol",
         type=in_range("--rtol", 1e-14, 1e-2),
-        default=1e-10,
-        help="relative tolerance of DOP853, in [1e-14, 1e-2] (default 1e-10)",
+        default=None,
+        help=f"relative tolerance of DOP853, in [1e-14, 1e-2] (default {rtol:g})",
     )
     p.add_argument(
         "--atol",
         type=in_range("--atol", 0, 1e-2, lo_open=True),
-        default=1e-12,
-        help="absolute tolerance, in (0, 1e-2] (default 1e-12)",
+        default=None,
+        help=f"absolute tolerance, in (0, 1e-2] (default {atol:g})",
     )
 
 
@@ -162,7 +189,52 @@ def add_time_unit(p, applies_to: str) -> None:
     """``--time-unit``: ``t_osc`` (the paper's t̃ = t̂/t_osc) or ``natural`` (t̂ = α√(k/m)·t)."""
     p.add_argument(
         "--time-unit",
-        choices=("t_osc", "natural"),
-        default="t_osc",
+        choices=TIME_UNITS,
+        default=None,
         help=f"unit of {applies_to} (default t_osc)",
     )
+
+
+def read_experiment_file(path) -> dict:
+    """The fields of an experiment file (JSON object or TOML table); errors name the file."""
+    import pathlib
+    import tomllib
+
+    path = pathlib.Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise UserError(f"--experiment: cannot read {path} ({exc.strerror or exc})") from None
+    try:
+        data = tomllib.loads(text) if path.suffix == ".toml" else json.loads(text)
+    except (ValueError, tomllib.TOMLDecodeError) as exc:
+        kind = "TOML" if path.suffix == ".toml" else "JSON"
+        raise UserError(f"--experiment: {path} is not valid {kind} ({exc})") from None
+    if isinstance(data, dict) and isinstance(data.get("experiment"), dict):
+        data = data["experiment"]  # the --json output of a command
+    if not isinstance(data, dict):
+        raise UserError(f"--experiment: {path} must hold one object of experiment fields")
+    if isinstance(data.get("window"), list):
+        data["window"] = tuple(data["window"])
+    return data
+
+
+def experiment_from_args(args, defaults: dict | None = None, *, skip=(), **fixed):
+    """The :class:`truss.Experiment` of a command: ``--experiment FILE``, then the command's
+    ``defaults``, then every experiment option given on the command line (except those named
+    in ``skip``, e.g. the axes of a sweep), then ``fixed``."""
+    from ..dynamics import Experiment, as_experiment
+
+    fields = {f.name for f in dataclasses.fields(Experiment)}
+    given = {k: v for k, v in vars(args).items() if k in fields and k not in skip and v is not None}
+    path = getattr(args, "experiment", None)
+    if path is not None:
+        base = read_experiment_file(path)
+        unknown = sorted(set(base) - fields)
+        if unknown:
+            raise UserError(
+                f"--experiment: unknown field(s) {', '.join(unknown)} in {path} "
+                f"(allowed: {', '.join(sorted(fields))})"
+            )
+        return as_experiment(None, {**base, **given, **fixed})
+    return as_experiment(None, {**given, **fixed}, defaults)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from ..constants import BETA, L0C
 from ._args import finite, in_range, int_in_range, positive, print_json
 
 __all__ = ["register"]
@@ -44,8 +45,8 @@ def register(subparsers) -> None:
         "start-up oscillation)",
     )
     p.add_argument("--mu0", type=positive("--mu0"), default=0.35, help="truss initial mu")
-    p.add_argument("--beta", type=positive("--beta"), default=0.110, help="truss beta")
-    p.add_argument("--l0c", type=positive("--l0c"), default=0.655, help="truss L0C")
+    p.add_argument("--beta", type=positive("--beta"), default=BETA, help="truss beta")
+    p.add_argument("--l0c", type=positive("--l0c"), default=L0C, help="truss L0C")
     p.add_argument(
         "--convention",
         choices=("consistent", "printed", "slow"),

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from ..constants import T_STAR
 from ._args import UserError, in_range, int_in_range, positive, print_json
 
 __all__ = ["register"]
@@ -66,8 +67,8 @@ def register(subparsers) -> None:
     p.add_argument(
         "--t-star",
         type=positive("--t-star"),
-        default=0.108,
-        help="rod time unit of the rates, in L^2 sqrt(rhoA/B) (default 0.108, the paper's; "
+        default=T_STAR,
+        help=f"rod time unit of the rates, in L^2 sqrt(rhoA/B) (default {T_STAR}, the paper's; "
         "0.0544 is the rod's symmetric natural-state period, the mode t_osc measures)",
     )
     p.add_argument(
@@ -87,17 +88,18 @@ def _fmt(v):
 
 
 def _main(args) -> int:
+    from ..dynamics import Experiment
     from ..rod import RodSolverError, check
 
     try:
         out = check(
+            Experiment(model=args.model),
             alpha=args.alpha,
             n_nodes=args.nodes,
             dt=args.dt,
             rates=args.rates,
             n_phase=args.n_phase,
             force=args.force,
-            model=args.model,
             t_star=args.t_star,
             window=args.window,
         )
@@ -144,6 +146,4 @@ def _main(args) -> int:
             f"  {r['force']:<6g}  {_fmt(r['rod_theta_osc']):10s} {_fmt(r['rod_gamma']):9s} "
             f"{_fmt(r['rod_theta_max']):14s} {_fmt(r.get('truss_theta_max_mapped'))}"
         )
-    if not out["truss_available"]:
-        print("(truss side unavailable: truss.dynamics/truss.statics not importable)")
     return 0

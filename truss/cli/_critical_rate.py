@@ -2,7 +2,14 @@
 
 from __future__ import annotations
 
-from ._args import add_start_options, add_truss_parameters, in_range, print_json
+from ._args import (
+    add_experiment_file,
+    add_start_options,
+    add_truss_parameters,
+    experiment_from_args,
+    in_range,
+    print_json,
+)
 
 
 def register(subparsers) -> None:
@@ -20,40 +27,36 @@ def register(subparsers) -> None:
     p.add_argument(
         "--time-unit",
         choices=("t_osc", "natural"),
-        default="t_osc",
+        default=None,
         help="unit of the reported rate (per t_osc or per natural time), kappa and "
         "t_star (default t_osc)",
     )
     p.add_argument(
         "--rtol",
         type=in_range("--rtol", 0, 1e-6, lo_open=True),
-        default=1e-12,
-        help="integrator relative tolerance (default 1e-12)",
+        default=None,
+        help="integrator relative tolerance (default 1e-12; the absolute tolerance is 1e-2 "
+        "times it)",
     )
+    add_experiment_file(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_main)
 
 
 def _main(args) -> int:
-    from ..dynamics import critical_rate
+    from ..dynamics import CRITICAL_DEFAULTS, critical_rate
 
-    cr = critical_rate(
-        mu0=args.mu0,
-        protocol=args.protocol,
-        beta=args.beta,
-        l0c=args.l0c,
-        t_osc=args.t_osc,
-        time_unit=args.time_unit,
-        t_ramp=args.t_ramp,
-        rtol=args.rtol,
-        atol=args.rtol * 1e-2,
-    )
+    exp = experiment_from_args(args, CRITICAL_DEFAULTS)
+    if args.rtol is not None:
+        exp = exp.replace(atol=args.rtol * 1e-2)
+    cr = critical_rate(exp)
     out = {k: (float(v) if isinstance(v, float) else v) for k, v in cr.summary().items()}
-    out["rate_unit"] = "per t_osc" if args.time_unit == "t_osc" else "per natural time"
+    out["rate_unit"] = "per t_osc" if exp.time_unit == "t_osc" else "per natural time"
+    out["experiment"] = cr.experiment.as_dict()
     if args.json:
         print_json(out)
         return 0
-    u = args.time_unit
+    u = exp.time_unit
     print(f"protocol {cr.protocol}, mu0 = {cr.mu0:g}, t_osc = {cr.t_osc:g} natural time units")
     print(
         f"|mu'|_c = {cr.rate:.10g} per {u}  ({cr.rate_natural:.10g} per natural time, "

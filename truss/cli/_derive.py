@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from ..constants import BETA, L0C
 from ._args import positive, print_json
 
 _KEYS = ("a0", "a1", "a2", "a3", "a4", "b1", "b2", "b3", "b4")
@@ -20,13 +21,13 @@ def register(subparsers) -> None:
     p.add_argument(
         "--beta",
         type=positive("--beta"),
-        default=0.110,
+        default=BETA,
         help="bending stiffness beta = 3B/(alpha^2 k l0^2), > 0 (default: %(default)s)",
     )
     p.add_argument(
         "--l0c",
         type=positive("--l0c"),
-        default=0.655,
+        default=L0C,
         help="length ratio L0C = l0c/l0, > 0 (default: %(default)s)",
     )
     out = p.add_mutually_exclusive_group()
@@ -38,8 +39,9 @@ def register(subparsers) -> None:
 
 
 def _main(args) -> int:
-    from .._generated import coefficients as gen
+    from ..codegen import load_coefficients
 
+    gen = load_coefficients()
     values = gen.coefficients(args.beta, args.l0c)
     symbolic = dict(gen.SYMBOLIC)
     if args.latex:
@@ -70,18 +72,23 @@ def _main(args) -> int:
 def _latex() -> str:
     import sympy as sp
 
-    from ..symbolic import equations_of_motion, reduced_energy, slaved_widths
-    from ..symbolic._symbols import COEFFICIENT_SYMBOLS, LATEX_NAMES, dpsi_A, dpsi_S
+    from ..symbolic import (
+        coefficients,
+        equations_of_motion,
+        paper_form,
+        reduced_energy,
+        slaved_widths,
+        symbols,
+    )
 
-    names = dict(LATEX_NAMES)
-    names.update({c: c.name[0] + "_" + c.name[1:] for c in COEFFICIENT_SYMBOLS})
+    dpsi_S, dpsi_A = symbols.dpsi_S, symbols.dpsi_A
+    names = dict(symbols.LATEX_NAMES)
+    names.update({c: c.name[0] + "_" + c.name[1:] for c in symbols.COEFFICIENT_SYMBOLS})
     names[dpsi_S] = r"\dot{\psi}_S"
     names[dpsi_A] = r"\dot{\psi}_A"
 
     def tex(e):
         return sp.latex(e, symbol_names=names)
-
-    from ..symbolic._expansion import paper_form
 
     lines = [
         "% Reduced energy (units of k l_0^2 \\alpha^4), psi_A = (theta_L - theta_R)/alpha:",
@@ -97,8 +104,8 @@ def _latex() -> str:
         lines.append(f"% Equations of motion, {level} model (natural time):")
         lines.append(r"\ddot{\psi}_S = " + tex(sp.factor_terms(eom["rhs"][2])))
         lines.append(r"\ddot{\psi}_A = " + tex(sp.factor_terms(eom["rhs"][3])))
-    coefs = __import__("truss.symbolic", fromlist=["coefficients"]).coefficients()
+    coefs = coefficients()
     lines.append("% Coefficients:")
-    for c in COEFFICIENT_SYMBOLS:
+    for c in symbols.COEFFICIENT_SYMBOLS:
         lines.append(f"{names[c]} = {tex(coefs[c.name])}")
     return "\n".join(lines)

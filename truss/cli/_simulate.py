@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 from ._args import (
+    add_experiment_file,
     add_model_options,
     add_start_options,
     add_time_unit,
     add_tolerances,
     add_truss_parameters,
+    experiment_from_args,
     finite,
     in_range,
     nonnegative,
@@ -28,13 +30,14 @@ def register(subparsers) -> None:
     p.add_argument(
         "--rate",
         type=positive("--rate"),
-        required=True,
-        help="unloading rate |dmu/dt| > 0, per --time-unit (per t_osc by default)",
+        default=None,
+        help="unloading rate |dmu/dt| > 0, per --time-unit (per t_osc by default); required "
+        "unless --experiment gives it",
     )
     p.add_argument(
         "--dalpha",
         type=finite("--dalpha"),
-        default=0.0,
+        default=None,
         help="imperfection dalpha = delta alpha / alpha (default 0)",
     )
     p.add_argument(
@@ -52,7 +55,7 @@ def register(subparsers) -> None:
     p.add_argument(
         "--phase",
         type=finite("--phase"),
-        default=0.0,
+        default=None,
         help="precursor phase in radians (default 0)",
     )
     p.add_argument(
@@ -69,9 +72,10 @@ def register(subparsers) -> None:
     p.add_argument(
         "--method",
         choices=("reference", "fast"),
-        default="reference",
+        default=None,
         help="SciPy reference path or the compiled fast path (default reference)",
     )
+    add_experiment_file(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_main)
 
@@ -82,33 +86,18 @@ def _main(args) -> int:
 
     if args.psi_a0 is not None and args.gamma is not None:
         raise UserError("give --psi-a0 or --gamma, not both")
-    psi_a0 = args.psi_a0 or 0.0
+    exp = experiment_from_args(args)
     if args.gamma is not None:
-        if args.dalpha == 0:
+        if exp.dalpha == 0:
             raise UserError("--gamma needs a nonzero --dalpha (psi_A^0 = gamma * dalpha)")
-        psi_a0 = args.gamma * abs(args.dalpha)
-    kw = dict(
-        mu0=args.mu0,
-        dalpha=args.dalpha,
-        psi_a0=psi_a0,
-        protocol=args.protocol,
-        model=args.model,
-        beta=args.beta,
-        l0c=args.l0c,
-        alpha=args.alpha,
-        t_osc=args.t_osc,
-        time_unit=args.time_unit,
-        window=args.window,
-        t_ramp=args.t_ramp,
-        rtol=args.rtol,
-        atol=args.atol,
-        method=args.method,
-    )
-    res = simulate(args.rate, phase=args.phase, **kw)
+        exp = exp.replace(psi_a0=args.gamma * abs(exp.dalpha))
+    if exp.rate is None:
+        raise UserError("--rate is required (a finite number > 0 per --time-unit)")
+    res = simulate(exp)
     out = res.summary()
-    out["gamma"] = psi_a0 / args.dalpha if args.dalpha else None
+    out["gamma"] = exp.psi_a0 / exp.dalpha if exp.dalpha else None
     if args.nphase:
-        env = phase_envelope(args.rate, nphase=int(args.nphase), **kw)
+        env = phase_envelope(exp, nphase=int(args.nphase))
         out["phase_envelope"] = {
             "max_abs_psi_a": env.envelope,
             "best_phase": env.best_phase,
@@ -116,10 +105,11 @@ def _main(args) -> int:
             "growth": env.growth,
             "nphase": int(args.nphase),
         }
+    out["experiment"] = exp.as_dict()
     if args.json:
         print_json(out)
         return 0
-    u = args.time_unit
+    u = exp.time_unit
     print(
         f"model {res.model}, protocol {res.protocol}, rate {res.rate:g} per {u} "
         f"({res.rate_natural:.6g} per natural time), mu0 = {res.mu0:g}"

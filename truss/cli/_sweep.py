@@ -5,11 +5,13 @@ from __future__ import annotations
 import argparse
 
 from ._args import (
+    add_experiment_file,
     add_model_options,
     add_start_options,
     add_time_unit,
     add_tolerances,
     add_truss_parameters,
+    experiment_from_args,
     int_in_range,
     print_json,
 )
@@ -19,8 +21,8 @@ _GRID_HELP = "a list 'a,b,c', a range 'lo:hi:n' or a log range 'lo:hi:n:log'"
 
 def _grid(name):
     def convert(text):
-        from ..validation import ParameterError
         from ..sweeps._grid import parse_grid
+        from ..validation import ParameterError
 
         try:
             return parse_grid(text, name)
@@ -84,7 +86,7 @@ def register(subparsers) -> None:
     p.add_argument(
         "--method",
         choices=("fast", "reference"),
-        default="fast",
+        default=None,
         help="compiled C++ threads (default) or the SciPy reference in processes",
     )
     p.add_argument(
@@ -100,6 +102,7 @@ def register(subparsers) -> None:
         metavar="FILE.nc",
         help="write the dataset to this NetCDF file (atomically)",
     )
+    add_experiment_file(p)
     p.add_argument("--json", action="store_true", help="print a one-object JSON summary")
     p.set_defaults(func=_main)
 
@@ -111,26 +114,18 @@ def _finite_or_none(x):
     return x if math.isfinite(x) else None
 
 
-def _sweep(sweep, phase_grid, dalpha, args):
+def _sweep(sweep, phase_grid, exp, args):
+    no_amplitude = args.gamma is None and args.psi_a0 is None
+    dalpha = args.dalpha
+    if dalpha is None and args.experiment is None:
+        dalpha = 1e-3  # the sweep's default imperfection
     return sweep(
-        args.rates,
+        exp,
+        rate=args.rates,
         phase=phase_grid(args.nphase),
         dalpha=dalpha,
-        gamma=args.gamma,
+        gamma=0.0 if no_amplitude else args.gamma,
         psi_a0=args.psi_a0,
-        mu0=args.mu0,
-        protocol=args.protocol,
-        model=args.model,
-        beta=args.beta,
-        l0c=args.l0c,
-        alpha=args.alpha,
-        t_osc=args.t_osc,
-        time_unit=args.time_unit,
-        window=args.window,
-        t_ramp=args.t_ramp,
-        rtol=args.rtol,
-        atol=args.atol,
-        method=args.method,
         n_workers=args.workers,
         progress=not args.no_progress and not args.json,
     )
@@ -141,17 +136,17 @@ def _main(args) -> int:
 
     import numpy as np
 
-    from ..sweeps import phase_envelope, phase_grid, save_netcdf, sweep
+    from ..sweeps import SWEEP_DEFAULTS, phase_envelope, phase_grid, save_netcdf, sweep
     from ._args import UserError
 
     if args.gamma is not None and args.psi_a0 is not None:
         raise UserError("give --gamma or --psi-a0, not both")
     if args.out is not None and not str(args.out).endswith((".nc", ".nc4", ".h5")):
         raise UserError(f"--out must name a NetCDF file ending in .nc (got {args.out!r})")
-    dalpha = args.dalpha if args.dalpha is not None else np.array([1e-3])
+    exp = experiment_from_args(args, SWEEP_DEFAULTS, skip=("dalpha", "psi_a0", "phase"))
     t0 = time.perf_counter()
     try:
-        ds = _sweep(sweep, phase_grid, dalpha, args)
+        ds = _sweep(sweep, phase_grid, exp, args)
     except RuntimeError as exc:  # an experiment that cannot be integrated: one line, exit 2
         raise UserError(str(exc)) from None
     elapsed = time.perf_counter() - t0
@@ -169,17 +164,18 @@ def _main(args) -> int:
     summary = {
         "n_cases": int(ds.attrs["n_cases"]),
         "dims": {d: int(n) for d, n in ds.sizes.items()},
-        "method": args.method,
-        "model": args.model,
-        "protocol": args.protocol,
-        "time_unit": args.time_unit,
-        "rate_unit": f"1/{'t_osc' if args.time_unit == 't_osc' else 'natural time'}",
-        "window": args.window,
+        "method": exp.method,
+        "model": exp.model,
+        "protocol": exp.protocol,
+        "time_unit": exp.time_unit,
+        "rate_unit": f"1/{'t_osc' if exp.time_unit == 't_osc' else 'natural time'}",
+        "window": exp.window if isinstance(exp.window, str) else list(exp.window),
         "max_abs_psi_a_max": float(vmax.max()),
         "max_abs_psi_a_min": float(vmax.min()),
         "argmax": best,
         "wall_time_s": elapsed,
         "out": str(args.out) if args.out is not None else None,
+        "experiment": exp.as_dict(),
     }
     if "growth" in ds:
         summary["growth_max"] = _finite_or_none(ds["growth"].max())
@@ -191,7 +187,7 @@ def _main(args) -> int:
         print_json(summary)
     else:
         print(
-            f"vmtruss sweep: {summary['n_cases']} experiments ({args.method}) in "
+            f"vmtruss sweep: {summary['n_cases']} experiments ({exp.method}) in "
             f"{elapsed:.3g} s; dims {summary['dims']}"
         )
         print(

@@ -4,26 +4,45 @@ Rates and times state their unit: ``time_unit="t_osc"`` (default) is the paper's
 ``t̃ = t̂ / t_osc`` (``t_osc = 9.477`` natural time units unless given), ``"natural"`` is
 ``t̂ = α √(k/m) t``. The protocols, windows and the snap instant are defined in
 :mod:`truss.dynamics._protocols`.
+
+One :class:`Experiment` describes an unloading experiment (truss, start, imperfection,
+precursor, window, numerical settings); :func:`simulate`, :func:`critical_rate`,
+:func:`phase_envelope`, :func:`min_f` and :func:`initial_state` accept one, or build one from
+their keywords. The compiled core is reached through :func:`integrate_fast` (one experiment, in
+natural time) and :func:`integrate_fast_batch` (many, on several threads), which
+:mod:`truss.sweeps` uses.
 """
 
-from ._critical import CriticalRate, critical_rate
+from ._critical import CRITICAL_DEFAULTS, CriticalRate, critical_rate, min_f
+from ._experiment import INTEGRATORS, METHODS, TIME_UNITS, Experiment, as_experiment
+from ._fast import FAST_MODELS, available_models, integrate_fast, integrate_fast_batch, run_fast
 from ._protocols import PROTOCOLS, WINDOWS, mu_of_t, mudot_of_t
 from ._report import validate_scene_section, write_report_section
-from ._setup import TIME_UNITS
 from ._simulate import PhaseEnvelope, SimulationResult, initial_state, phase_envelope, simulate
 
 __all__ = [
+    "CRITICAL_DEFAULTS",
+    "FAST_MODELS",
+    "INTEGRATORS",
+    "METHODS",
     "PROTOCOLS",
     "TIME_UNITS",
     "WINDOWS",
     "CriticalRate",
+    "Experiment",
     "PhaseEnvelope",
     "SimulationResult",
+    "as_experiment",
+    "available_models",
     "critical_rate",
     "initial_state",
+    "integrate_fast",
+    "integrate_fast_batch",
+    "min_f",
     "mu_of_t",
     "mudot_of_t",
     "phase_envelope",
+    "run_fast",
     "simulate",
     "validate_scene_section",
     "write_report_section",

@@ -23,12 +23,11 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..validation import ParameterError, as_choice, as_in_range
-from ..statics._models import coefficients, load
-from . import _setup
+from ._experiment import Experiment, as_experiment
 from ._protocols import mu_of_t, mudot_of_t
 from ._reference import Trajectory, integrate
 
-__all__ = ["CriticalRate", "critical_rate", "min_f"]
+__all__ = ["CRITICAL_DEFAULTS", "CriticalRate", "critical_rate", "min_f"]
 
 
 @dataclass(frozen=True)
@@ -57,6 +56,9 @@ class CriticalRate:
         The critical trajectory (dense, natural time).
     min_f_bracket : tuple
         ``(min f)`` at the two ends of the final bracket (their signs differ).
+    experiment : Experiment
+        The perfect experiment (δα̂ = ψ_A⁰ = 0, window ``"to-snap"``) at the critical rate, in
+        the requested ``time_unit``, with the tolerances used.
     """
 
     rate: float
@@ -76,6 +78,7 @@ class CriticalRate:
     model: str
     trajectory: Trajectory
     min_f_bracket: tuple
+    experiment: Experiment
 
     def summary(self) -> dict:
         """JSON-able scalars."""
@@ -113,10 +116,9 @@ def _f_parts(traj: Trajectory, t, coef):
 def _f_second(traj: Trajectory, t, coef):
     """Analytic d²f/dt̂² at natural time ``t`` (scalar)."""
     e = traj.exp
-    mod = load(e.model)
     mu = float(mu_of_t(t, e.mu0, e.rate_natural, e.protocol, e.t_ramp_natural))
     y = traj(t)
-    acc = mod.rhs(t, y, *e.params(mu))
+    acc = e.module.rhs(t, y, *e.params(mu))
     # μ̈: zero for constant-rate protocols, -r s'(u)/T during a ramp
     mudd = 0.0
     if e.protocol == "ramp" and t < e.t_ramp_natural:
@@ -125,11 +127,15 @@ def _f_second(traj: Trajectory, t, coef):
     return float(-coef["b2"] * mudd + 2 * coef["b3"] * (y[2] ** 2 + y[0] * acc[2]))
 
 
-def min_f(exp: _setup.Experiment, *, rtol=1e-12, atol=1e-14):
-    """``(min f, t_min, trajectory)`` over the trajectory up to the snap (natural time)."""
-    y0 = _setup.initial_state(exp)
-    traj = integrate(exp, y0, rtol=rtol, atol=atol, stop_at_snap=True)
-    coef = coefficients(exp.beta, exp.l0c)
+def min_f(exp: Experiment):
+    """``(min f, t_min, trajectory)`` over the trajectory of ``exp`` up to the snap.
+
+    ``f = b1 - b2 μ + b3 ψ_S²`` is the antisymmetric stiffness of the paper's eq. (fDefn); the
+    minimum is located on the dense output (a root of ``df/dt̂``); ``t_min`` is in natural time.
+    The experiment's integrator and tolerances are used.
+    """
+    traj = integrate(exp, stop_at_snap=True)
+    coef = exp.coefficients
     t_end = traj.t_snap
     grid = []
     ts = traj.ts[traj.ts <= t_end]
@@ -154,110 +160,105 @@ def min_f(exp: _setup.Experiment, *, rtol=1e-12, atol=1e-14):
     return best_f, best_t, traj
 
 
-def critical_rate(
-    *,
-    mu0=0.35,
-    protocol="slow-manifold",
-    beta=0.110,
-    l0c=0.655,
-    t_osc=9.477,
-    time_unit="t_osc",
-    t_ramp=1.0,
-    model="linear",
-    bracket=None,
-    rtol=1e-12,
-    atol=1e-14,
-    xtol=1e-11,
-) -> CriticalRate:
+#: Defaults of :func:`critical_rate` where they differ from :class:`Experiment`'s.
+CRITICAL_DEFAULTS = {"protocol": "slow-manifold", "rtol": 1e-12, "atol": 1e-14}
+
+
+def critical_rate(experiment=None, /, *, bracket=None, xtol=1e-11, **kwargs) -> CriticalRate:
     """The critical unloading rate ``|μ̇|_c`` of the perfect truss, κ and c.
 
     Parameters
     ----------
-    mu0 : float
-        Initial end-shortening (> μ_c).
-    protocol : {"slow-manifold", "rest", "ramp"}
-        Start protocol (see :mod:`truss.dynamics._protocols`). Default ``"slow-manifold"``: no
-        start-up oscillation, so the result barely depends on ``mu0`` (a sudden start from
-        rest changes r_c by tens of percent with ``mu0``; see docs/reproduction/dynamics.rst).
-    beta, l0c : float
-    t_osc : float
-        The time unit t_osc in natural time units (default 9.477).
-    time_unit : {"t_osc", "natural"}
-        Unit of the returned ``rate``, ``kappa``, ``t_star`` and of ``bracket``/``t_ramp``.
-    model : {"linear", "quartic"}
-        Reduced model (identical on ψ_A ≡ 0).
+    experiment : Experiment, optional
+        The experiment whose rate is sought: its truss (``model`` "linear" or "quartic", which
+        agree on ψ_A ≡ 0; ``beta``, ``l0c``, ``t_osc``), start (``mu0``, ``protocol``,
+        ``t_ramp``), ``time_unit`` and tolerances are used; its rate, imperfection, precursor
+        and window are not (the critical rate is defined on the perfect, symmetric trajectory
+        up to the snap). Default: built from ``kwargs``.
     bracket : (float, float), optional
         Rates (per ``time_unit``) bracketing the critical rate; found by scanning otherwise.
-    rtol, atol : float
-        Integrator tolerances (tight by default: r_c to better than 1e-9 relative).
     xtol : float
         Absolute tolerance of the root in the rate (per natural time).
+    **kwargs
+        Fields of :class:`Experiment`; for a keyword call the defaults differ from the
+        experiment's: ``protocol="slow-manifold"`` (no start-up oscillation to first order),
+        ``rtol=1e-12``, ``atol=1e-14`` (r_c to better than 1e-9 relative). A sudden start from
+        rest changes r_c by tens of percent with ``mu0`` (see docs/reproduction/dynamics.rst).
 
     Returns
     -------
     CriticalRate
     """
-    model = as_choice("model", model, ("linear", "quartic"))
-    time_unit = as_choice("time_unit", time_unit, _setup.TIME_UNITS)
-    as_in_range("rtol", rtol, 0.0, 1e-6, lo_open=True)
-    base = dict(
-        mu0=mu0,
-        protocol=protocol,
-        beta=beta,
-        l0c=l0c,
-        t_osc=t_osc,
+    exp = as_experiment(experiment, kwargs, CRITICAL_DEFAULTS)
+    as_choice("model", exp.model, ("linear", "quartic"))
+    as_in_range("rtol", exp.rtol, 0.0, 1e-6, lo_open=True)
+    scale = exp.unit_scale
+    perfect = exp.replace(
+        rate=None,
         time_unit="natural",
-        model=model,
+        t_ramp=exp.t_ramp_natural,
         window="to-snap",
         dalpha=0.0,
         psi_a0=0.0,
+        phase=0.0,
+        method="reference",
+        integrator="DOP853",
     )
-    scale = t_osc if time_unit == "t_osc" else 1.0
-    exp0 = _setup.make_experiment(1.0, **base, t_ramp=t_ramp * scale)
 
     def m(r):
-        e = _setup.make_experiment(r, **base, t_ramp=t_ramp * scale)
-        return min_f(e, rtol=rtol, atol=atol)[0]
+        return min_f(perfect.replace(rate=r))[0]
 
-    if bracket is None:
-        lo, hi = _scan_bracket(m)
-    else:
-        lo, hi = sorted(float(b) / scale for b in bracket)
-        if not lo > 0:
-            raise ParameterError(f"bracket rates must be > 0 (got {bracket})")
+    lo, hi = _bracket(m, bracket, scale)
     mlo, mhi = m(lo), m(hi)
     if not (mlo < 0 < mhi):
         raise ParameterError(
             f"bracket does not contain the critical rate: min f = {mlo:.3g} at {lo * scale:g} and "
-            f"{mhi:.3g} at {hi * scale:g} per {time_unit} (need < 0 then > 0)"
+            f"{mhi:.3g} at {hi * scale:g} per {exp.time_unit} (need < 0 then > 0)"
         )
     rc = brentq(m, lo, hi, xtol=xtol, rtol=4 * np.finfo(float).eps, maxiter=200)
-    exp = _setup.make_experiment(rc, **base, t_ramp=t_ramp * scale)
-    fmin, t_star, traj = min_f(exp, rtol=rtol, atol=atol)
-    coef = coefficients(beta, l0c)
+    return _critical_result(exp, perfect.replace(rate=rc), (mlo, mhi))
+
+
+def _bracket(m, bracket, scale):
+    """The bracket in natural-time rates: the user's (sorted) or a scan."""
+    if bracket is None:
+        return _scan_bracket(m)
+    lo, hi = sorted(float(b) / scale for b in bracket)
+    if not lo > 0:
+        raise ParameterError(f"bracket rates must be > 0 (got {bracket})")
+    return lo, hi
+
+
+def _critical_result(exp: Experiment, crit: Experiment, min_f_bracket) -> CriticalRate:
+    """κ, c and the state at t* of the critical trajectory ``crit`` (natural time)."""
+    scale = exp.unit_scale
+    rc = crit.rate_natural
+    _, t_star, traj = min_f(crit)
+    coef = exp.coefficients
     kappa_nat = _f_second(traj, t_star, coef)
     if not kappa_nat > 0:
         raise RuntimeError(f"f'' at the critical minimum is not positive ({kappa_nat:g})")
-    kappa_tosc = kappa_nat * exp0.t_osc**2
+    kappa_tosc = kappa_nat * exp.t_osc**2
     z = traj.reduced(t_star)
     return CriticalRate(
         rate=rc * scale,
         rate_natural=rc,
-        kappa=kappa_tosc if time_unit == "t_osc" else kappa_nat,
+        kappa=kappa_tosc if exp.time_unit == "t_osc" else kappa_nat,
         kappa_natural=kappa_nat,
         kappa_t_osc=kappa_tosc,
-        c=coef["a0"] * exp0.t_osc / np.sqrt(kappa_tosc),
+        c=coef["a0"] * exp.t_osc / np.sqrt(kappa_tosc),
         t_star=t_star / scale,
         mu_at_t_star=float(traj.mu(t_star)),
         psi_s_at_t_star=float(z[0]),
         a0=coef["a0"],
-        t_osc=exp0.t_osc,
-        mu0=exp0.mu0,
-        protocol=exp0.protocol,
-        time_unit=time_unit,
-        model=model,
+        t_osc=exp.t_osc,
+        mu0=exp.mu0,
+        protocol=exp.protocol,
+        time_unit=exp.time_unit,
+        model=exp.model,
         trajectory=traj,
-        min_f_bracket=(mlo, mhi),
+        min_f_bracket=min_f_bracket,
+        experiment=exp.replace(rate=rc * scale, dalpha=0.0, psi_a0=0.0, window="to-snap"),
     )
 
 

@@ -18,18 +18,24 @@ Unit conversion and initial states are the job of the caller (:func:`truss.dynam
 
 from __future__ import annotations
 
-import importlib
 import math
 import os
 from collections.abc import Mapping
-from functools import cache, lru_cache
 
 import numpy as np
 
+from .. import statics
+from ..constants import T_OSC
 from ..validation import ParameterError, as_choice, as_in_range, as_int_in_range, as_positive
 from ._protocols import MU_STOP, PROTOCOLS, T_STOP_EXTRA, WINDOWS, t_stop
 
-__all__ = ["FAST_MODELS", "integrate_fast", "integrate_fast_batch", "available_models"]
+__all__ = [
+    "FAST_MODELS",
+    "integrate_fast",
+    "integrate_fast_batch",
+    "available_models",
+    "run_fast",
+]
 
 #: Models the fast path can run when their generated header was compiled in.
 FAST_MODELS: tuple[str, ...] = ("linear", "quartic", "exact")
@@ -53,17 +59,13 @@ def available_models() -> tuple[str, ...]:
     return tuple(m for m in _core().models() if m in FAST_MODELS)
 
 
-@cache
 def _model_params(model: str) -> tuple[str, ...]:
-    mod = importlib.import_module(f"truss._generated.{model}")
-    return tuple(mod.PARAMS)
+    return tuple(statics.load(model).PARAMS)
 
 
-@lru_cache(maxsize=256)
 def _fcoef(beta: float, l0c: float) -> tuple[float, float, float]:
-    mod = importlib.import_module("truss._generated.coefficients")
-    c = mod.coefficients(beta, l0c)
-    return float(c["b1"]), float(c["b2"]), float(c["b3"])
+    c = statics.coefficients(beta, l0c)
+    return c["b1"], c["b2"], c["b3"]
 
 
 def _check_model(model: str) -> str:
@@ -135,7 +137,7 @@ def integrate_fast(
     t_ramp: float = 0.0,
     t_end: float | None = None,
     window="through-snap",
-    t_osc: float = 9.477,
+    t_osc: float = T_OSC,
     rtol: float = 1e-10,
     atol: float = 1e-12,
     fcoef: tuple[float, float, float] | None = None,
@@ -213,39 +215,22 @@ def integrate_fast(
     model = _check_model(model)
     protocol = as_choice("protocol", protocol, PROTOCOLS)
     rate_natural = as_positive("rate_natural (per natural time)", rate_natural)
-    mu0 = float(mu0)
     if protocol == "ramp":
         t_ramp = as_positive("t_ramp (natural time)", t_ramp)
     rtol, atol = _tolerances(rtol, atol)
     wname, t_after, w0, w1 = _window(window, t_osc)
-    if t_end is None:
-        t_end = t_stop(mu0, rate_natural, protocol, t_ramp)
-        if wname == "interval":
-            t_end = w1
-    t_end = as_positive("t_end (natural time)", t_end)
-    if wname == "interval" and w1 > t_end:
-        raise ParameterError(f"the window end {w1} must be <= t_end = {t_end} (natural time)")
+    t_end = _t_end(t_end, float(mu0), rate_natural, protocol, t_ramp, wname, w1)
     max_steps = as_int_in_range("max_steps", max_steps, 1, None)
-    core = _core()
-    n, npar = core.model_sizes(model)
-    y0 = np.ascontiguousarray(np.asarray(y0, dtype=float).reshape(-1))
-    if y0.shape != (n,):
-        raise ParameterError(f"y0 must have {n} components for model {model!r} (got {y0.size})")
-    if not np.all(np.isfinite(y0)):
-        raise ParameterError(f"y0 must be finite (got {y0.tolist()})")
-    p = _param_vector(model, params)
-    if p.shape != (npar,):
-        raise ParameterError(f"params must have {npar} entries for model {model!r} (got {p.size})")
+    y0, p = _state_and_params(model, y0, params)
     if fcoef is None:
-        beta, l0c = _beta_l0c(model, p)
-        fcoef = _fcoef(float(beta), float(l0c))
+        fcoef = _fcoef(*map(float, _beta_l0c(model, p)))
     b1, b2, b3 = (float(c) for c in fcoef)
     try:
-        out = core.run(
+        out = _core().run(
             model,
             y0,
             p,
-            mu0=mu0,
+            mu0=float(mu0),
             rate=rate_natural,
             law=_LAW[protocol],
             t_ramp=float(t_ramp),
@@ -265,6 +250,35 @@ def integrate_fast(
         )
     except ValueError as exc:
         raise ParameterError(str(exc)) from None
+    return _finish(out, wname, w0, w1, trajectory, require_snap, t_end)
+
+
+def _t_end(t_end, mu0, rate_natural, protocol, t_ramp, wname, w1) -> float:
+    """The end of the search for the snap (natural time), checked against the window."""
+    if t_end is None:
+        t_end = w1 if wname == "interval" else t_stop(mu0, rate_natural, protocol, t_ramp)
+    t_end = as_positive("t_end (natural time)", t_end)
+    if wname == "interval" and w1 > t_end:
+        raise ParameterError(f"the window end {w1} must be <= t_end = {t_end} (natural time)")
+    return t_end
+
+
+def _state_and_params(model: str, y0, params):
+    """``y0`` and the parameter vector as contiguous float arrays of the model's sizes."""
+    n, npar = _core().model_sizes(model)
+    y0 = np.ascontiguousarray(np.asarray(y0, dtype=float).reshape(-1))
+    if y0.shape != (n,):
+        raise ParameterError(f"y0 must have {n} components for model {model!r} (got {y0.size})")
+    if not np.all(np.isfinite(y0)):
+        raise ParameterError(f"y0 must be finite (got {y0.tolist()})")
+    p = _param_vector(model, params)
+    if p.shape != (npar,):
+        raise ParameterError(f"params must have {npar} entries for model {model!r} (got {p.size})")
+    return y0, p
+
+
+def _finish(out: dict, wname, w0, w1, trajectory, require_snap, t_end) -> dict:
+    """The core's result as documented by :func:`integrate_fast`."""
     out["y_final"] = out["y_final"][0]
     if trajectory:
         out["t"] = out["t"][0]
@@ -278,6 +292,35 @@ def integrate_fast(
             f"(natural time, mu = {out['mu_final']:.6g}); the experiment is ill-posed"
         )
     return out
+
+
+def run_fast(exp) -> dict:
+    """One :class:`~truss.dynamics.Experiment` on the compiled core (:func:`integrate_fast`).
+
+    A named window requires the snap; a window pair ``(start, end)`` ends the integration at
+    its end, snapped or not.
+    """
+    window = exp.window_natural
+    custom = isinstance(window, tuple)
+    c = exp.coefficients
+    return integrate_fast(
+        exp.model,
+        exp.y0,
+        exp.params(exp.mu0),
+        mu0=exp.mu0,
+        rate_natural=exp.rate_natural,
+        protocol=exp.protocol,
+        t_ramp=exp.t_ramp_natural,
+        window=window,
+        t_osc=exp.t_osc,
+        rtol=exp.rtol,
+        atol=exp.atol,
+        fcoef=(c["b1"], c["b2"], c["b3"]),
+        require_snap=not custom,
+        t_end=window[1]
+        if custom
+        else t_stop(exp.mu0, exp.rate_natural, exp.protocol, exp.t_ramp_natural),
+    )
 
 
 def _column(x, n: int, name: str) -> np.ndarray:
@@ -300,7 +343,7 @@ def integrate_fast_batch(
     t_ramp=0.0,
     t_end=None,
     window="through-snap",
-    t_osc=9.477,
+    t_osc=T_OSC,
     rtol: float = 1e-10,
     atol: float = 1e-12,
     fcoef=None,

@@ -13,13 +13,11 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from ..statics._models import is_reduced, load
+from .. import statics
+from ._experiment import INTEGRATORS, Experiment
 from ._protocols import mu_of_t, t_stop, window_end
-from ._setup import Experiment
 
-__all__ = ["Trajectory", "integrate", "max_abs_on"]
-
-INTEGRATORS = ("DOP853", "RK45", "Radau", "BDF", "LSODA")
+__all__ = ["INTEGRATORS", "Trajectory", "integrate", "max_abs_on"]
 
 
 class Trajectory:
@@ -62,7 +60,7 @@ class Trajectory:
 
     def reduced(self, t):
         y = self(t)
-        if is_reduced(self.exp.model):
+        if statics.is_reduced(self.exp.model):
             return y
         # the ψ components of the exact conversion do not depend on μ (only the widths do)
         return self.exp.to_reduced(y, self.exp.mu0)
@@ -74,7 +72,7 @@ class Trajectory:
 
 
 def _rhs_factory(exp: Experiment):
-    mod = load(exp.model)
+    mod = exp.module
     p = list(exp.params(exp.mu0))
     i_mu = mod.PARAMS.index("mu")
     e = exp
@@ -91,7 +89,7 @@ def _rhs_factory(exp: Experiment):
 
 
 def _psi_s_event(exp: Experiment):
-    if is_reduced(exp.model):
+    if statics.is_reduced(exp.model):
 
         def ev(t, y):
             return y[0]
@@ -110,10 +108,9 @@ def _t_stop(exp: Experiment) -> float:
     return t_stop(exp.mu0, exp.rate_natural, exp.protocol, exp.t_ramp_natural)
 
 
-def integrate(
-    exp: Experiment, y0, *, rtol=1e-10, atol=1e-12, integrator="DOP853", stop_at_snap=False
-) -> Trajectory:
-    """Integrate from ``y0`` through the snap and to the end of the experiment's window.
+def integrate(exp: Experiment, y0=None, *, stop_at_snap=False) -> Trajectory:
+    """Integrate from ``y0`` (default: the experiment's start) through the snap and to the end
+    of the experiment's window, with the experiment's integrator and tolerances.
 
     Raises
     ------
@@ -121,16 +118,18 @@ def integrate(
         If the integrator fails or no snap occurs before μ reaches ``MU_STOP``.
     """
     rhs, jac = _rhs_factory(exp)
-    kw = dict(method=integrator, rtol=rtol, atol=atol, dense_output=True)
+    integrator = exp.integrator
+    kw = dict(method=integrator, rtol=exp.rtol, atol=exp.atol, dense_output=True)
     if integrator in ("Radau", "BDF", "LSODA"):
         kw["jac"] = jac
     t_stop = _t_stop(exp)
     ev = _psi_s_event(exp)
-    y0 = np.asarray(y0, dtype=float)
-    if isinstance(exp.window, tuple):
+    y0 = np.asarray(exp.y0 if y0 is None else y0, dtype=float)
+    window = exp.window_natural
+    if isinstance(window, tuple):
         # explicit window: integrate to its end, recording the snap if it happens
         ev.terminal = False
-        t_end = exp.window[1]
+        t_end = window[1]
         sol = solve_ivp(rhs, (0.0, t_end), y0, events=ev, **kw)
         _check(sol)
         t_snap = float(sol.t_events[0][0]) if len(sol.t_events[0]) else None
@@ -144,7 +143,7 @@ def integrate(
         )
     t_snap = float(sol.t_events[0][0])
     segments = [(0.0, t_snap, sol.sol)]
-    t_end = window_end(exp.window, t_snap, exp.t_osc)
+    t_end = window_end(window, t_snap, exp.t_osc)
     if t_end > t_snap and not stop_at_snap:
         sol2 = solve_ivp(rhs, (t_snap, t_end), sol.y_events[0][0], **kw)
         _check(sol2)

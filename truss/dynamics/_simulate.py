@@ -6,14 +6,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..validation import ParameterError, as_choice, as_in_range, as_int_in_range
-from . import _setup
-from ._protocols import t_stop, window_end
-from ._reference import INTEGRATORS, Trajectory, integrate, max_abs_on
+from ..validation import ParameterError, as_int_in_range
+from ._experiment import Experiment, as_experiment
+from ._fast import run_fast
+from ._protocols import mu_of_t, window_end
+from ._reference import Trajectory, integrate, max_abs_on
 
 __all__ = ["SimulationResult", "simulate", "initial_state", "phase_envelope", "PhaseEnvelope"]
-
-METHODS = ("reference", "fast")
 
 
 @dataclass(frozen=True)
@@ -53,6 +52,8 @@ class SimulationResult:
     protocol, model, time_unit, method : str
     trajectory : Trajectory or None
         Dense solution (natural time), reference method only.
+    experiment : Experiment or None
+        The experiment that produced the result.
     """
 
     t: np.ndarray
@@ -78,6 +79,7 @@ class SimulationResult:
     time_unit: str
     method: str
     trajectory: Trajectory | None = None
+    experiment: Experiment | None = None
 
     def summary(self) -> dict:
         """JSON-able scalars (no arrays, no NaN)."""
@@ -106,47 +108,19 @@ class SimulationResult:
         return out
 
 
-_DOC_PARAMS = """
-    rate : float
-        Unloading rate magnitude ``|dμ/dt|`` (> 0) per ``time_unit``: per ``t_osc`` (the
-        paper's ``|μ̇|``, default) or per natural time ``t̂ = α √(k/m) t``.
-    mu0 : float
-        Initial end-shortening (> μ_c, on the stable inverted state).
-    dalpha : float
-        Imperfection δα̂ = δα/α.
-    psi_a0 : float
-        Precursor amplitude ψ_A⁰ >= 0 (γ = ψ_A⁰/δα̂).
-    phase : float
-        Precursor phase φ in radians (see :mod:`truss.dynamics._protocols`).
-    protocol : {"rest", "slow-manifold", "ramp"}
-    model : {"linear", "quartic", "exact"}
-    beta, l0c : float
-        β and L0C (defaults 0.110, 0.655).
-    alpha : float, optional
-        Clamp angle α (radians), exact model only; the exact truss starts on its own equilibrium.
-    t_osc : float
-        The time unit ``t_osc`` in natural time units (default 9.477).
-    time_unit : {"t_osc", "natural"}
-        Unit of ``rate``, ``t_ramp``, custom windows and the returned times.
-    window : {"to-snap", "through-snap"} or (start, end)
-        Window of ``max|ψ_A|``; a pair is in ``time_unit``.
-    t_ramp : float
-        Ramp duration (``"ramp"`` protocol), in ``time_unit`` (default 1).
-"""
-
-
-def initial_state(rate, *, phase=0.0, **kwargs) -> np.ndarray:
+def initial_state(rate=None, /, *, phase=None, **kwargs) -> np.ndarray:
     """The state at ``t = 0`` of an experiment, vectorised over ``rate`` and ``phase``.
 
     Parameters
     ----------
-    rate : float or array_like
-        Rate(s) per ``time_unit`` (each > 0).
-    phase : float or array_like
-        Phase(s) in radians.
+    rate : float, array_like or Experiment
+        Rate(s) per ``time_unit`` (each > 0), or an :class:`Experiment` (its rate and phase are
+        used unless ``phase`` is given).
+    phase : float or array_like, optional
+        Phase(s) in radians (default: the experiment's, 0 for a keyword call).
     **kwargs
-        The other parameters of :func:`simulate` (``mu0``, ``dalpha``, ``psi_a0``, ``protocol``,
-        ``model``, ``beta``, ``l0c``, ``alpha``, ``t_osc``, ``time_unit``).
+        Fields of :class:`Experiment` (``mu0``, ``dalpha``, ``psi_a0``, ``protocol``, ``model``,
+        ``beta``, ``l0c``, ``alpha``, ``t_osc``, ``time_unit``), or changes to the given one.
 
     Returns
     -------
@@ -154,6 +128,9 @@ def initial_state(rate, *, phase=0.0, **kwargs) -> np.ndarray:
         Shape ``broadcast(rate, phase).shape + (NSTATE,)``, model coordinates, velocities per
         natural time.
     """
+    if isinstance(rate, Experiment):
+        exp = as_experiment(rate, kwargs)
+        return exp.initial_states(None, phase)
     try:
         rates = np.asarray(rate, dtype=float)
     except (TypeError, ValueError):
@@ -163,44 +140,25 @@ def initial_state(rate, *, phase=0.0, **kwargs) -> np.ndarray:
         raise ParameterError(
             f"rate must be finite numbers > 0 (got {rates[bad].ravel()[:3].tolist() or rate!r})"
         )
-    exp = _setup.make_experiment(float(rates.ravel()[0]), phase=0.0, **kwargs)
-    return _setup.initial_state(exp, rates / exp.unit_scale, phase)
+    exp = as_experiment(float(rates.ravel()[0]), {**kwargs, "phase": 0.0})
+    return exp.initial_states(rates / exp.unit_scale, 0.0 if phase is None else phase)
 
 
-def simulate(
-    rate,
-    *,
-    mu0=0.35,
-    dalpha=0.0,
-    psi_a0=0.0,
-    phase=0.0,
-    protocol="rest",
-    model="linear",
-    beta=0.110,
-    l0c=0.655,
-    alpha=None,
-    t_osc=9.477,
-    time_unit="t_osc",
-    window="through-snap",
-    t_ramp=1.0,
-    rtol=1e-10,
-    atol=1e-12,
-    method="reference",
-    integrator="DOP853",
-) -> SimulationResult:
+def simulate(experiment=None, /, **kwargs) -> SimulationResult:
     """Integrate one unloading experiment from the inverted state through the snap.
 
     Parameters
     ----------
-    {params}
-    rtol, atol : float
-        Integrator tolerances.
-    method : {"reference", "fast"}
-        ``"reference"``: SciPy ``solve_ivp``; ``"fast"``: the compiled path
-        (:mod:`truss.dynamics._fast`) when available.
-    integrator : str
-        ``solve_ivp`` method of the reference path (``"DOP853"`` default; ``"Radau"``/``"BDF"``/
-        ``"LSODA"`` use the generated Jacobian).
+    experiment : Experiment or float
+        The experiment, or its rate ``|dμ/dt| > 0`` per ``time_unit`` (the paper's ``|μ̇|`` per
+        ``t_osc`` by default) with the other fields given as keywords.
+    **kwargs
+        Fields of :class:`Experiment` (a new experiment, or changes to the given one): ``rate``,
+        ``mu0``, ``dalpha``, ``psi_a0``, ``phase``, ``protocol``, ``t_ramp``, ``window``,
+        ``model``, ``beta``, ``l0c``, ``alpha``, ``t_osc``, ``time_unit``, ``rtol``, ``atol``,
+        ``method`` (``"reference"``: SciPy ``solve_ivp``; ``"fast"``: the compiled core) and
+        ``integrator``. ``simulate(0.05, dalpha=1e-3)`` and
+        ``simulate(Experiment(rate=0.05, dalpha=1e-3))`` give bit-identical results.
 
     Returns
     -------
@@ -210,62 +168,40 @@ def simulate(
     ------
     ParameterError
         For invalid input (rate <= 0, μ0 at or below the instability, non-finite values, a
-        window that ends before it begins, ...).
+        window that ends before it begins, an unknown field, ...).
     """
-    method = as_choice("method", method, METHODS)
-    integrator = as_choice("integrator", integrator, INTEGRATORS)
-    for name, tol in (("rtol", rtol), ("atol", atol)):
-        as_in_range(name, tol, 0.0, 1e-2, lo_open=True)
-    exp = _setup.make_experiment(
-        rate,
-        mu0=mu0,
-        dalpha=dalpha,
-        psi_a0=psi_a0,
-        phase=phase,
-        protocol=protocol,
-        model=model,
-        beta=beta,
-        l0c=l0c,
-        alpha=alpha,
-        t_osc=t_osc,
-        time_unit=time_unit,
-        window=window,
-        t_ramp=t_ramp,
-    )
-    y0 = _setup.initial_state(exp)
-    if method == "fast":
-        return _simulate_fast(exp, y0, rtol=rtol, atol=atol)
-    traj = integrate(exp, y0, rtol=rtol, atol=atol, integrator=integrator)
-    if isinstance(exp.window, tuple):
-        w = exp.window
-        wname = "custom"
+    exp = as_experiment(experiment, kwargs)
+    exp.rate_natural  # noqa: B018 - a simulation needs a rate: ParameterError if missing
+    if exp.method == "fast":
+        return _simulate_fast(exp)
+    traj = integrate(exp)
+    window = exp.window_natural
+    if isinstance(window, tuple):
+        w, wname = window, "custom"
     else:
-        w = (0.0, window_end(exp.window, traj.t_snap, exp.t_osc))
-        wname = exp.window
+        w, wname = (0.0, window_end(window, traj.t_snap, exp.t_osc)), window
     vmax, tmax = max_abs_on(traj, 1, w[0], w[1])
-    return _result(exp, traj, traj.t_snap, vmax, tmax, w, wname, "reference")
+    return _result(exp, traj, traj.t_snap, vmax, tmax, w, wname)
 
 
-simulate.__doc__ = simulate.__doc__.replace("{params}", _DOC_PARAMS.strip("\n").lstrip())
-
-
-def _result(exp, traj, t_snap, vmax, tmax, w, wname, method, t=None, y=None, psi=None):
+def _result(exp, traj, t_snap, vmax, tmax, w, wname, t=None, y=None, psi=None):
     s = exp.unit_scale
     if traj is not None:
         t = traj.ts
         y = traj(t)
         psi = traj.reduced(t)
-    from ._protocols import mu_of_t
-
+    mu_snap = None
+    if t_snap is not None:
+        mu_snap = float(
+            mu_of_t(t_snap, exp.mu0, exp.rate_natural, exp.protocol, exp.t_ramp_natural)
+        )
     return SimulationResult(
         t=np.asarray(t) / s,
         y=np.asarray(y),
         psi=np.asarray(psi),
         t_snap=None if t_snap is None else t_snap / s,
         t_snap_natural=t_snap,
-        mu_snap=None
-        if t_snap is None
-        else float(mu_of_t(t_snap, exp.mu0, exp.rate_natural, exp.protocol, exp.t_ramp_natural)),
+        mu_snap=mu_snap,
         window=(w[0] / s, w[1] / s),
         window_name=wname,
         max_abs_psi_a=vmax,
@@ -281,52 +217,23 @@ def _result(exp, traj, t_snap, vmax, tmax, w, wname, method, t=None, y=None, psi
         protocol=exp.protocol,
         model=exp.model,
         time_unit=exp.time_unit,
-        method=method,
+        method=exp.method,
         trajectory=traj,
+        experiment=exp,
     )
 
 
-def _simulate_fast(exp, y0, *, rtol, atol):
-    try:
-        from . import _fast
-    except ImportError:  # pragma: no cover - D2's module is part of the package
-        raise ParameterError("method='fast' is not available; use method='reference'") from None
+def _simulate_fast(exp):
+    out = run_fast(exp)
     custom = isinstance(exp.window, tuple)
-    out = _fast.integrate_fast(
-        exp.model,
-        y0,
-        exp.params(exp.mu0),
-        mu0=exp.mu0,
-        rate_natural=exp.rate_natural,
-        protocol=exp.protocol,
-        t_ramp=exp.t_ramp_natural,
-        window=exp.window,
-        t_osc=exp.t_osc,
-        rtol=rtol,
-        atol=atol,
-        require_snap=not custom,
-        t_end=exp.window[1]
-        if custom
-        else t_stop(exp.mu0, exp.rate_natural, exp.protocol, exp.t_ramp_natural),
-    )
     t_snap = float(out["t_snap"]) if out["snapped"] else None
-    w = exp.window if custom else (0.0, float(out["window_end"]))
+    w = exp.window_natural if custom else (0.0, float(out["window_end"]))
     t = np.array([0.0, float(out["t_final"])])
-    y = np.column_stack([y0, out["y_final"]])
+    y = np.column_stack([exp.y0, out["y_final"]])
     psi = np.asarray(exp.to_reduced(y, exp.mu0))
-    return _result(
-        exp,
-        None,
-        t_snap,
-        float(out["max_abs_psi_a"]),
-        float(out["t_max"]),
-        w,
-        "custom" if custom else exp.window,
-        "fast",
-        t=t,
-        y=y,
-        psi=psi,
-    )
+    wname = "custom" if custom else exp.window
+    vmax, tmax = float(out["max_abs_psi_a"]), float(out["t_max"])
+    return _result(exp, None, t_snap, vmax, tmax, w, wname, t=t, y=y, psi=psi)
 
 
 @dataclass(frozen=True)
@@ -355,33 +262,37 @@ class PhaseEnvelope:
     growth: float | None
 
 
-def phase_envelope(rate, *, nphase: int = 16, refine: bool = True, **kwargs) -> PhaseEnvelope:
+def phase_envelope(
+    experiment=None, /, *, nphase: int = 16, refine: bool = True, **kwargs
+) -> PhaseEnvelope:
     """Max over the precursor phase of ``max|ψ_A|`` at one rate.
 
     Parameters
     ----------
-    rate : float
-        Rate per ``time_unit`` (see :func:`simulate`).
+    experiment : Experiment or float
+        The experiment (its phase is ignored), or its rate per ``time_unit`` with the other
+        fields as keywords (see :func:`simulate`).
     nphase : int
         Number of equally spaced phases in ``[0, 2π)`` (>= 2).
     refine : bool
         Refine the maximum with ``scipy.optimize.minimize_scalar`` (bounded, ±one grid spacing).
     **kwargs
-        Passed to :func:`simulate` (``psi_a0`` > 0 for the phase to matter).
+        Fields of :class:`Experiment` (``psi_a0`` > 0 for the phase to matter).
     """
     from scipy.optimize import minimize_scalar
 
     nphase = as_int_in_range("nphase", nphase, 2, 100000)
     kwargs.pop("phase", None)
+    exp = as_experiment(experiment, kwargs)
     phases = np.linspace(0.0, 2 * np.pi, nphase, endpoint=False)
 
     def val(ph):
-        return simulate(rate, phase=float(ph), **kwargs).max_abs_psi_a
+        return simulate(exp.replace(phase=float(ph))).max_abs_psi_a
 
     vals = np.array([val(p) for p in phases])
     i = int(np.argmax(vals))
     best, best_phase = float(vals[i]), float(phases[i])
-    if refine and kwargs.get("psi_a0", 0.0) > 0:
+    if refine and exp.psi_a0 > 0:
         dp = phases[1] - phases[0]
         res = minimize_scalar(
             lambda p: -val(p),
@@ -391,13 +302,11 @@ def phase_envelope(rate, *, nphase: int = 16, refine: bool = True, **kwargs) -> 
         )
         if -res.fun > best:
             best, best_phase = float(-res.fun), float(res.x % (2 * np.pi))
-    psi_a0 = kwargs.get("psi_a0", 0.0)
-    dalpha = kwargs.get("dalpha", 0.0)
     return PhaseEnvelope(
         phases=phases,
         max_abs_psi_a=vals,
         envelope=best,
         best_phase=best_phase,
-        amplification=best / psi_a0 if psi_a0 else None,
-        growth=best / dalpha if dalpha else None,
+        amplification=best / exp.psi_a0 if exp.psi_a0 else None,
+        growth=best / exp.dalpha if exp.dalpha else None,
     )

@@ -34,24 +34,21 @@ the envelope (max over the phases).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
+from .. import dynamics, statics
+from ..constants import BETA, L0C, T_STAR
 from ..validation import as_choice, as_in_range, as_int_in_range, as_positive
 from ._model import ArchSpec, Protocol
 from ._run import antisymmetric_period, critical_mu, equilibrium, fold_mu, run
+from ._shallow import shallow_bifurcation, shallow_fold
 
-__all__ = ["check", "mapping_factor"]
+__all__ = ["check", "mapping_factor", "CHECK_DEFAULTS"]
 
-
-def _truss():
-    try:
-        from .. import dynamics, statics
-    except ImportError:  # pragma: no cover - part D1 not present
-        return None, None
-    if not hasattr(dynamics, "simulate") or not hasattr(statics, "equilibrium"):
-        return None, None  # pragma: no cover
-    return dynamics, statics
+#: The truss experiment of the check where it differs from :class:`truss.Experiment`'s defaults.
+CHECK_DEFAULTS = {"protocol": "rest"}
 
 
 def mapping_factor(
@@ -60,18 +57,15 @@ def mapping_factor(
     *,
     dalpha: float = 1e-3,
     model: str = "linear",
-    beta: float = 0.110,
-    l0c: float = 0.655,
+    beta: float = BETA,
+    l0c: float = L0C,
 ) -> dict:
     """c in θ_rod ≈ c α ψ_A, from the static response to a small imperfection at μ.
 
     Returns ``{"c", "rod_theta_per_dalpha" (θ/δα), "truss_psi_a_per_dalpha" (ψ_A/δα̂)}``.
     """
-    _, statics = _truss()
     a = ArchSpec(**{**arch.__dict__, "dalpha": dalpha})
     th = equilibrium(a, mu)["theta"] / (a.alpha * dalpha)
-    if statics is None:
-        return {"c": None, "rod_theta_per_dalpha": th, "truss_psi_a_per_dalpha": None}
     eq = statics.equilibrium(mu, dalpha=dalpha, model=model, beta=beta, l0c=l0c)
     psi = float(eq.q[1]) / dalpha
     return {"c": th / psi, "rod_theta_per_dalpha": th, "truss_psi_a_per_dalpha": psi}
@@ -92,136 +86,170 @@ def _rod_envelope(arch, proto_kw, n_phase, t_a):
     return best
 
 
+@dataclass(frozen=True)
+class _Setup:
+    """The matched set-up of a check: the arch, the truss experiment, the rod protocol."""
+
+    arch: ArchSpec
+    truss: dynamics.Experiment
+    rod: dict  # Protocol keywords shared by every rod run
+    t_a: float  # antisymmetric period of the rod at μ0 (t*)
+    n_phase: int
+    force: float
+
+    def truss_run(self, rate, *, dalpha=0.0, psi_a0=0.0) -> dict:
+        """max|ψ_A| (phase envelope over 8 phases when ψ_A⁰ > 0) and μ at the snap."""
+        exp = self.truss.replace(rate=rate, dalpha=dalpha, psi_a0=psi_a0)
+        if psi_a0 > 0:
+            env = dynamics.phase_envelope(exp, nphase=8, refine=False)
+            res = dynamics.simulate(exp.replace(phase=env.best_phase))
+            return {"max_abs_psi_a": env.envelope, "mu_snap": float(res.mu_snap)}
+        res = dynamics.simulate(exp)
+        return {"max_abs_psi_a": float(res.max_abs_psi_a), "mu_snap": float(res.mu_snap)}
+
+    def rod_envelope(self, arch, rate, force):
+        kw = {**self.rod, "rate": rate, "force": force, "force_duration": 0.5 * self.t_a}
+        return _rod_envelope(arch, kw, self.n_phase, self.t_a)
+
+
 def check(
+    experiment=None,
+    /,
     *,
     alpha: float = 0.1,
     n_nodes: int = 61,
     extensibility: float = 1e-7,
     dt: float = 0.005,
     rates=(0.05, 0.1, 0.25, 0.5, 1.0),
-    mu0: float = 0.35,
     force: float = 2.0,
     forces=(0.5, 1.0, 2.0, 4.0),
     dalpha_growth=(0.001, 0.1),
     dalpha_fixed: float = 0.001,
     rate_fixed: float = 0.1,
     n_phase: int = 6,
-    model: str = "linear",
-    beta: float = 0.110,
-    l0c: float = 0.655,
-    t_osc: float = 9.477,
-    t_star: float = 0.108,
+    t_star: float = T_STAR,
     window: str = "snap",
+    **kwargs,
 ) -> dict:
     """Run the matched scenarios; returns a JSON-able dict (see the module docstring).
 
-    Rates are |μ̇| per t* (rod) = per t_osc (truss); ``dt`` is the rod's time step in units of
-    the paper's t* = 0.108 L²√(ρA/B) whatever ``t_star``; the body force F of the rod's
-    precursor pulse (duration 0.05 t*, at t = 0) is in B/L³; the truss precursor amplitude is
-    ψ_A⁰ = θ_osc,rod / (c α). ``t_star`` is the rod's time unit in L²√(ρA/B): 0.108 (the paper's,
-    the period of the natural state's lowest — antisymmetric — mode at μ = 1/4) or e.g. 0.0544
-    (its symmetric mode, the mode the truss's t_osc = 9.477 measures).
+    Parameters
+    ----------
+    experiment : truss.Experiment, optional
+        The truss side: its model, β, L0C, t_osc and μ0 (shared with the rod) are used; the
+        protocol is the sudden start from rest of both models, the rate, imperfection,
+        precursor and window are those of each scenario. Default: built from ``kwargs``
+        (``mu0``, ``model``, ``beta``, ``l0c``, ``t_osc``, tolerances, ``method``).
+    alpha, n_nodes, extensibility
+        The rod's clamp angle (rad), nodes and EA-relative extensibility (:class:`ArchSpec`).
+    dt : float
+        The rod's time step in units of the paper's t* = 0.108 L²√(ρA/B), whatever ``t_star``.
+    rates : sequence of float
+        |μ̇| per t* (rod) = per t_osc (truss).
+    force, forces : float, sequence of float
+        Body force F of the rod's precursor pulse (B/L³; duration half an antisymmetric period,
+        at fixed μ0); the truss precursor amplitude is ψ_A⁰ = θ_osc,rod / (c α).
+    dalpha_growth, dalpha_fixed, rate_fixed : float
+        Imperfections of the growth scenario; δα̂ and rate of the θ_max-against-θ_osc scenario.
+    n_phase : int
+        Precursor phases of the rod's envelope.
+    t_star : float
+        The rod's time unit in L²√(ρA/B): 0.108 (the paper's, the period of the natural
+        state's lowest — antisymmetric — mode at μ = 1/4) or e.g. 0.0544 (its symmetric mode,
+        the mode the truss's t_osc = 9.477 measures).
+    window : {"to-snap", "snap", "through-snap"}
+        The rod's window of θ_max; the truss uses "to-snap" for "to-snap", else
+        "through-snap".
     """
-    alpha = as_in_range("alpha", alpha, 0.0, math.pi / 2, lo_open=True, hi_open=True)
-    n_nodes = as_int_in_range("n_nodes", n_nodes, 5, 100001)
-    as_positive("dt", dt)
-    rates = [as_positive(f"rates[{i}]", r) for i, r in enumerate(rates)]
-    n_phase = as_int_in_range("n_phase", n_phase, 1, 64)
-    t_star = as_positive("t_star", t_star)
-    window = as_choice("window", window, ("to-snap", "snap", "through-snap"))
-    truss_window = "to-snap" if window == "to-snap" else "through-snap"
-    dynamics, statics = _truss()
-    arch0 = ArchSpec(alpha=alpha, n_nodes=n_nodes, extensibility=extensibility)
-    out: dict = {
-        "settings": {
-            "alpha": alpha,
-            "n_nodes": n_nodes,
-            "extensibility": extensibility,
-            "dt_t_star": dt,
-            "mu0": mu0,
-            "rate_unit": "per t* (rod) = per t_osc (truss)",
-            "truss_model": model,
-            "beta": beta,
-            "l0c": l0c,
-            "t_osc": t_osc,
-            "truss_protocol": "rest",
-            "rod_loading": "symmetric",
-            "rod_t_star": t_star,
-            "window_rod": window,
-            "window_truss": truss_window,
-            "n_phase": n_phase,
-        },
-        "truss_available": dynamics is not None,
+    setup, out = _setup(experiment, kwargs, locals())
+    c = out["mapping"]["at_mu0"]["c"]
+    out["amplification_vs_rate"] = _amplification_rows(setup, rates, c)
+    out["growth_vs_rate"] = {f"{da:g}": _growth_rows(setup, rates, da, c) for da in dalpha_growth}
+    out["theta_max_vs_theta_osc"] = {
+        "dalpha": dalpha_fixed,
+        "rate": rate_fixed,
+        "rows": _theta_rows(setup, forces, dalpha_fixed, rate_fixed, c),
     }
-    # ------------------------------------------------------------------ statics
-    st = {"rod": {"mu_c": critical_mu(arch0), "mu_star": fold_mu(arch0)}}
-    if statics is not None:
-        cp = statics.critical_points(beta=beta, l0c=l0c)
-        st["truss"] = {"mu_c": float(cp.mu_c), "mu_star": float(cp.mu_star)}
-    st["shallow_closed_form"] = {"mu_c": 0.25, "mu_star": 0.24705}
-    out["statics"] = st
-    mp = mapping_factor(arch0, mu0, model=model, beta=beta, l0c=l0c)
-    mp_27 = mapping_factor(arch0, 0.27, model=model, beta=beta, l0c=l0c)
-    c = mp["c"]
-    out["mapping"] = {"at_mu0": mp, "at_mu_0.27": mp_27}
+    out["summary"] = _summarise(out)
+    return _clean(out)
 
-    def truss_run(rate, **kw):
-        if dynamics is None:
-            return None
-        if kw.get("psi_a0", 0.0) > 0:
-            env = dynamics.phase_envelope(
-                rate,
-                nphase=8,
-                refine=False,
-                mu0=mu0,
-                protocol="rest",
-                model=model,
-                beta=beta,
-                l0c=l0c,
-                t_osc=t_osc,
-                window=truss_window,
-                **kw,
-            )
-            res = dynamics.simulate(
-                rate,
-                mu0=mu0,
-                protocol="rest",
-                model=model,
-                beta=beta,
-                l0c=l0c,
-                t_osc=t_osc,
-                window=truss_window,
-                phase=env.best_phase,
-                **kw,
-            )
-            return {"max_abs_psi_a": env.envelope, "mu_snap": float(res.mu_snap)}
-        res = dynamics.simulate(
-            rate,
-            mu0=mu0,
-            protocol="rest",
-            model=model,
-            beta=beta,
-            l0c=l0c,
-            t_osc=t_osc,
-            window=truss_window,
-            **kw,
-        )
-        return {"max_abs_psi_a": float(res.max_abs_psi_a), "mu_snap": float(res.mu_snap)}
 
-    t_a = antisymmetric_period(arch0, mu0, t_star)
-    base = {
-        "mu0": mu0,
-        "dt": dt * 0.108 / t_star,
+def _setup(experiment, kwargs, args):
+    """Validate the arguments of :func:`check`; the set-up, its settings, statics and mapping."""
+    alpha = as_in_range("alpha", args["alpha"], 0.0, math.pi / 2, lo_open=True, hi_open=True)
+    n_nodes = as_int_in_range("n_nodes", args["n_nodes"], 5, 100001)
+    dt = as_positive("dt", args["dt"])
+    for i, r in enumerate(args["rates"]):
+        as_positive(f"rates[{i}]", r)
+    n_phase = as_int_in_range("n_phase", args["n_phase"], 1, 64)
+    t_star = as_positive("t_star", args["t_star"])
+    window = as_choice("window", args["window"], ("to-snap", "snap", "through-snap"))
+    truss_window = "to-snap" if window == "to-snap" else "through-snap"
+    truss = dynamics.as_experiment(experiment, kwargs, CHECK_DEFAULTS)
+    truss = truss.replace(protocol="rest", window=truss_window, rate=None, phase=0.0)
+    arch0 = ArchSpec(alpha=alpha, n_nodes=n_nodes, extensibility=args["extensibility"])
+    t_a = antisymmetric_period(arch0, truss.mu0, t_star)
+    rod = {
+        "mu0": truss.mu0,
+        "dt": dt * T_STAR / t_star,
         "loading": "symmetric",
         "t_star": t_star,
         "window": window,
     }
-    # ------------------------------------------------------------------ amplification, δα̂ = 0
+    setup = _Setup(arch0, truss, rod, t_a, n_phase, args["force"])
+    out = {
+        "settings": _settings(setup, dt, window, truss_window),
+        "truss_available": True,
+        "statics": _statics(arch0, truss),
+        "mapping": _mapping(arch0, truss),
+    }
+    return setup, out
+
+
+def _settings(setup: _Setup, dt, window, truss_window) -> dict:
+    a, t = setup.arch, setup.truss
+    return {
+        "alpha": a.alpha,
+        "n_nodes": a.n_nodes,
+        "extensibility": a.extensibility,
+        "dt_t_star": dt,
+        "mu0": t.mu0,
+        "rate_unit": "per t* (rod) = per t_osc (truss)",
+        "truss_model": t.model,
+        "beta": t.beta,
+        "l0c": t.l0c,
+        "t_osc": t.t_osc,
+        "truss_protocol": t.protocol,
+        "rod_loading": "symmetric",
+        "rod_t_star": setup.rod["t_star"],
+        "window_rod": window,
+        "window_truss": truss_window,
+        "n_phase": setup.n_phase,
+    }
+
+
+def _statics(arch0: ArchSpec, truss) -> dict:
+    cp = statics.critical_points(beta=truss.beta, l0c=truss.l0c)
+    return {
+        "rod": {"mu_c": critical_mu(arch0), "mu_star": fold_mu(arch0)},
+        "truss": {"mu_c": float(cp.mu_c), "mu_star": float(cp.mu_star)},
+        "shallow_closed_form": {"mu_c": shallow_bifurcation()[1], "mu_star": shallow_fold()[1]},
+    }
+
+
+def _mapping(arch0: ArchSpec, truss) -> dict:
+    kw = dict(model=truss.model, beta=truss.beta, l0c=truss.l0c)
+    return {
+        "at_mu0": mapping_factor(arch0, truss.mu0, **kw),
+        "at_mu_0.27": mapping_factor(arch0, 0.27, **kw),
+    }
+
+
+def _amplification_rows(setup: _Setup, rates, c) -> list:
+    """𝒜 against the rate at δα̂ = 0 (rod: phase envelope of the pulse's precursor)."""
     rows = []
     for rate in rates:
-        r = _rod_envelope(
-            arch0, {**base, "rate": rate, "force": force, "force_duration": 0.5 * t_a}, n_phase, t_a
-        )
+        r = setup.rod_envelope(setup.arch, rate, setup.force)
         row = {
             "rate": rate,
             "rod_theta_osc": r.theta_osc,
@@ -229,63 +257,60 @@ def check(
             "rod_amplification": r.amplification,
             "rod_mu_snap": r.mu_snap,
         }
-        if dynamics is not None and c:
-            psi0 = r.theta_osc / abs(c * alpha)
-            tr = truss_run(rate, psi_a0=psi0)
+        if c:
+            psi0 = r.theta_osc / abs(c * setup.arch.alpha)
+            tr = setup.truss_run(rate, psi_a0=psi0)
             row.update(
                 truss_psi_a0=psi0,
                 truss_amplification=tr["max_abs_psi_a"] / psi0,
                 truss_mu_snap=tr["mu_snap"],
             )
         rows.append(row)
-    out["amplification_vs_rate"] = rows
-    # ------------------------------------------------------------------ growth, θ_osc = 0
-    growth = {}
-    for da in dalpha_growth:
-        a = ArchSpec(alpha=alpha, n_nodes=n_nodes, extensibility=extensibility, dalpha=da)
-        rows = []
-        for rate in rates:
-            r = run(a, Protocol(**base, rate=rate))
-            row = {
+    return rows
+
+
+def _growth_rows(setup: _Setup, rates, da, c) -> list:
+    """G against the rate at θ_osc = 0 for the imperfection ``da``."""
+    a = ArchSpec(**{**setup.arch.__dict__, "dalpha": da})
+    rows = []
+    for rate in rates:
+        r = run(a, Protocol(**setup.rod, rate=rate))
+        tr = setup.truss_run(rate, dalpha=da)
+        g = tr["max_abs_psi_a"] / da
+        rows.append(
+            {
                 "rate": rate,
                 "rod_growth": r.growth,
                 "rod_theta_max": r.theta_max,
                 "rod_mu_snap": r.mu_snap,
+                "truss_growth": g,
+                "truss_growth_mapped": None if c is None else abs(c) * g,
+                "truss_mu_snap": tr["mu_snap"],
             }
-            if dynamics is not None:
-                tr = truss_run(rate, dalpha=da)
-                g = tr["max_abs_psi_a"] / da
-                row.update(
-                    truss_growth=g,
-                    truss_growth_mapped=None if c is None else abs(c) * g,
-                    truss_mu_snap=tr["mu_snap"],
-                )
-            rows.append(row)
-        growth[f"{da:g}"] = rows
-    out["growth_vs_rate"] = growth
-    # ------------------------------------------------------------------ θ_max vs θ_osc
-    a = ArchSpec(alpha=alpha, n_nodes=n_nodes, extensibility=extensibility, dalpha=dalpha_fixed)
+        )
+    return rows
+
+
+def _theta_rows(setup: _Setup, forces, dalpha_fixed, rate_fixed, c) -> list:
+    """θ_max against θ_osc at fixed δα̂ and rate (the pulse force sets θ_osc)."""
+    a = ArchSpec(**{**setup.arch.__dict__, "dalpha": dalpha_fixed})
     rows = []
     for f in forces:
-        r = _rod_envelope(
-            a, {**base, "rate": rate_fixed, "force": f, "force_duration": 0.5 * t_a}, n_phase, t_a
-        )
+        r = setup.rod_envelope(a, rate_fixed, f)
         row = {
             "force": f,
             "rod_theta_osc": r.theta_osc,
             "rod_theta_max": r.theta_max,
             "rod_gamma": r.theta_osc / a.delta_alpha,
         }
-        if dynamics is not None and c:
-            psi0 = r.theta_osc / abs(c * alpha)
-            tr = truss_run(rate_fixed, psi_a0=psi0, dalpha=dalpha_fixed)
+        if c:
+            psi0 = r.theta_osc / abs(c * a.alpha)
+            tr = setup.truss_run(rate_fixed, psi_a0=psi0, dalpha=dalpha_fixed)
             row.update(
-                truss_psi_a0=psi0, truss_theta_max_mapped=abs(c) * alpha * tr["max_abs_psi_a"]
+                truss_psi_a0=psi0, truss_theta_max_mapped=abs(c) * a.alpha * tr["max_abs_psi_a"]
             )
         rows.append(row)
-    out["theta_max_vs_theta_osc"] = {"dalpha": dalpha_fixed, "rate": rate_fixed, "rows": rows}
-    out["summary"] = _summarise(out)
-    return _clean(out)
+    return rows
 
 
 def _ratio_stats(pairs):

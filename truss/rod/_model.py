@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..constants import T_STAR as _T_STAR
 from ..validation import (
     ParameterError,
     as_choice,
@@ -33,16 +34,15 @@ from ..validation import (
     as_nonnegative,
     as_positive,
 )
+from ._shallow import shallow_fold
 
 __all__ = ["ArchSpec", "Protocol", "RodResult", "LOADINGS", "SCHEMES", "WINDOWS", "T_STAR"]
 
-T_STAR = 0.108
+#: The paper's t* in units of L²√(ρA/B) (:data:`truss.constants.T_STAR`).
+T_STAR = _T_STAR
 LOADINGS = ("symmetric", "one-end")
 SCHEMES = ("newmark", "implicit-euler")
 WINDOWS = ("to-snap", "snap", "through-snap")
-# Fold of the inverted branch of the shallow inextensible arch (closed form, see
-# truss.rod.shallow_fold): no inverted equilibrium exists below it.
-MU_FOLD_SHALLOW = 0.247
 
 
 @dataclass(frozen=True)
@@ -188,7 +188,8 @@ class Protocol:
 
     def __post_init__(self):
         s = object.__setattr__
-        mu0 = as_in_range("mu0", self.mu0, MU_FOLD_SHALLOW, 10.0, lo_open=True)
+        # no inverted equilibrium of the shallow inextensible arch exists below its fold
+        mu0 = as_in_range("mu0", self.mu0, shallow_fold()[1], 10.0, lo_open=True)
         s(self, "mu0", mu0)
         s(self, "rate", as_positive("rate", self.rate))
         s(self, "loading", as_choice("loading", self.loading, LOADINGS))

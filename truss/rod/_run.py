@@ -7,7 +7,7 @@ import numpy as np
 from ..validation import ParameterError, as_choice
 from ._core import RodSolverError, core, make_config, translate_errors
 from ._measure import abs_max, half_peak_to_peak
-from ._model import ArchSpec, Protocol, RodResult
+from ._model import T_STAR, ArchSpec, Protocol, RodResult
 
 __all__ = ["run", "equilibrium", "modes", "inverted_branch", "critical_mu", "fold_mu"]
 
@@ -39,7 +39,7 @@ def _mirror_score(vec, n_nodes):
     return float(np.sum(d * m) / np.sum(d * d))
 
 
-def modes(arch: ArchSpec, hessian_band, k: int = 6, *, t_star: float = 0.108) -> dict:
+def modes(arch: ArchSpec, hessian_band, k: int = 6, *, t_star: float = T_STAR) -> dict:
     """Lowest ``k`` small-oscillation modes: ``K φ = ω² M φ`` with the lumped mass M = ρA ℓ I.
 
     Returns ``omega`` (rad per L²√(ρA/B)), ``period`` (t* units), ``symmetry`` (+1 symmetric,

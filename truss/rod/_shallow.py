@@ -12,7 +12,12 @@ height ``h/α = tan(τ/4)/τ``: natural branch τ ∈ (0, 2π) (h > 0), inverted
 
 from __future__ import annotations
 
+from functools import cache
+
 import mpmath as mp
+
+#: Working precision (decimal digits) of the closed forms, independent of the ambient mp.dps.
+DPS = 30
 
 __all__ = [
     "shallow_mu",
@@ -32,16 +37,22 @@ def shallow_mu(tau):
     return (1 - mp.sin(tau) / tau) / (4 * mp.sin(tau / 2) ** 2)
 
 
+@cache
 def shallow_fold() -> tuple[float, float]:
-    """(τ*, μ*) of the fold of the inverted branch: dμ/dτ = 0 in (2π, 4π)."""
-    tau = mp.findroot(lambda t: mp.diff(shallow_mu, t), 9.2)
-    return float(tau), float(shallow_mu(tau))
+    """(τ*, μ*) of the fold of the inverted branch: dμ/dτ = 0 in (2π, 4π) (at :data:`DPS`
+    digits, rounded to float)."""
+    with mp.workdps(DPS):
+        tau = mp.findroot(lambda t: mp.diff(shallow_mu, t), 9.2)
+        return float(tau), float(shallow_mu(tau))
 
 
+@cache
 def shallow_bifurcation() -> tuple[float, float]:
-    """(τ_c, μ_c): tan(τ/2) = τ/2 on the inverted branch; μ_c = 1/4 exactly."""
-    tau = 2 * mp.findroot(lambda u: mp.tan(u) - u, 4.49)
-    return float(tau), float(shallow_mu(tau))
+    """(τ_c, μ_c): tan(τ/2) = τ/2 on the inverted branch; μ_c = 1/4 exactly (at :data:`DPS`
+    digits, rounded to float)."""
+    with mp.workdps(DPS):
+        tau = 2 * mp.findroot(lambda u: mp.tan(u) - u, 4.49)
+        return float(tau), float(shallow_mu(tau))
 
 
 def shallow_natural_tau(mu: float) -> float:

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..constants import BETA, L0C, MU_C, MU_STAR, T_OSC
 from ..validation import ParameterError, as_choice, as_finite, as_positive
 from . import _closed_form as cf
 from ._continuation import Branch, continue_branch
@@ -42,8 +43,8 @@ def to_reduced(
     mu: float,
     dalpha: float = 0.0,
     alpha: float | None = None,
-    beta: float = 0.110,
-    l0c: float = 0.655,
+    beta: float = BETA,
+    l0c: float = L0C,
 ):
     """A model state ``y`` as reduced variables ``(ψ_S, ψ_A, dψ_S/dt̂, dψ_A/dt̂)``.
 
@@ -65,8 +66,8 @@ def from_reduced(
     mu: float,
     dalpha: float = 0.0,
     alpha: float | None = None,
-    beta: float = 0.110,
-    l0c: float = 0.655,
+    beta: float = BETA,
+    l0c: float = L0C,
     dmu: float = 0.0,
 ):
     """Inverse of :func:`to_reduced`; for ``"exact"`` the widths W_S, W_A are put at their
@@ -114,7 +115,7 @@ class CriticalPoints:
     loss: str
 
 
-def natural_period(mu: float = 0.25, *, beta: float = 0.110, l0c: float = 0.655) -> float:
+def natural_period(mu: float = 0.25, *, beta: float = BETA, l0c: float = L0C) -> float:
     """Period (natural time units) of the symmetric mode of the natural state of the reduced
     model at ``mu`` (δα̂ = 0). At ``μ = 1/4`` this is the paper's ``t_osc``."""
     coef = coefficients(beta, l0c)
@@ -126,7 +127,7 @@ def natural_period(mu: float = 0.25, *, beta: float = 0.110, l0c: float = 0.655)
     return 2 * math.pi / cf.omega_symmetric(psi, mu, coef, m_s)
 
 
-def critical_points(*, beta: float = 0.110, l0c: float = 0.655) -> CriticalPoints:
+def critical_points(*, beta: float = BETA, l0c: float = L0C) -> CriticalPoints:
     """μ_c, μ* (closed forms in a_i, b_i) and the natural-state period ``t_osc``."""
     coef = coefficients(beta, l0c)
     try:
@@ -182,8 +183,8 @@ def equilibrium(
     state: str = "inverted",
     dalpha: float = 0.0,
     model: str = "quartic",
-    beta: float = 0.110,
-    l0c: float = 0.655,
+    beta: float = BETA,
+    l0c: float = L0C,
     alpha: float | None = None,
 ) -> Equilibrium:
     """The equilibrium of a model at ``mu``, continued in δα̂ from the perfect symmetric state.
@@ -248,8 +249,8 @@ def branch(
     state: str = "inverted",
     dalpha: float = 0.0,
     model: str = "quartic",
-    beta: float = 0.110,
-    l0c: float = 0.655,
+    beta: float = BETA,
+    l0c: float = L0C,
     alpha: float | None = None,
     h_max: float = 2e-2,
     stop_at_fold: bool = False,
@@ -311,8 +312,8 @@ def imperfect_fold(
     *,
     mu0: float = 0.3,
     model: str = "quartic",
-    beta: float = 0.110,
-    l0c: float = 0.655,
+    beta: float = BETA,
+    l0c: float = L0C,
     alpha: float | None = None,
 ) -> np.ndarray:
     """μ at which the inverted state of the imperfect truss is lost (its first fold).
@@ -372,10 +373,10 @@ def oscillation_periods(
     *,
     dalpha: float = 0.0,
     model: str = "quartic",
-    beta: float = 0.110,
-    l0c: float = 0.655,
+    beta: float = BETA,
+    l0c: float = L0C,
     alpha: float | None = None,
-    t_osc: float = 9.477,
+    t_osc: float = T_OSC,
 ) -> list[dict]:
     """Small-oscillation periods of each mode about each existing state at ``mu``.
 
@@ -410,10 +411,10 @@ def oscillation_periods(
 
 
 def calibrate(
-    mu_c: float = 0.25,
-    mu_star: float = 0.247,
+    mu_c: float = MU_C,
+    mu_star: float = MU_STAR,
     *,
-    guess: tuple[float, float] = (0.110, 0.655),
+    guess: tuple[float, float] = (BETA, L0C),
 ) -> tuple[float, float]:
     """The (β, L0C) for which the closed forms give the requested μ_c and μ*.
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 
+from ..constants import BETA, L0C
 from ..validation import ParameterError, as_choice, as_finite, as_positive
 
 __all__ = [
@@ -48,7 +49,7 @@ def _coefficients(beta: float, l0c: float) -> dict:
     return {k: float(v) for k, v in mod.coefficients(beta, l0c).items()}
 
 
-def coefficients(beta: float = 0.110, l0c: float = 0.655) -> dict:
+def coefficients(beta: float = BETA, l0c: float = L0C) -> dict:
     """Coefficients a0..a4, b1..b4 of the reduced energy (generated from the symbolic layer).
 
     Parameters

@@ -12,10 +12,11 @@ Rates are per ``time_unit``: ``"t_osc"`` (default, the paper's ``t̃ = t̂/t_osc
 from ._envelope import growth_surface, phase_envelope
 from ._grid import parse_grid, phase_grid
 from ._io import load_netcdf, save_netcdf
-from ._run import METHODS, sweep
+from ._run import METHODS, SWEEP_DEFAULTS, sweep
 
 __all__ = [
     "METHODS",
+    "SWEEP_DEFAULTS",
     "growth_surface",
     "load_netcdf",
     "parse_grid",

@@ -14,10 +14,11 @@ import os
 
 import numpy as np
 
-from ..validation import ParameterError, as_choice, as_int_in_range
+from ..dynamics import Experiment, as_experiment, integrate_fast_batch, simulate
+from ..validation import ParameterError, as_int_in_range
 from ._grid import as_axis
 
-__all__ = ["sweep", "METHODS"]
+__all__ = ["sweep", "METHODS", "SWEEP_DEFAULTS"]
 
 METHODS: tuple[str, ...] = ("fast", "reference")
 
@@ -28,68 +29,64 @@ def _progress(total, enabled, desc):
     return tqdm(total=total, disable=not enabled, desc=desc, unit="run", leave=False)
 
 
-def _reference_case(kwargs: dict) -> tuple:
+def _reference_case(exp) -> tuple:
     """One reference-path experiment (top level so a process pool can pickle it)."""
-    from ..dynamics import simulate
-
-    r = simulate(**kwargs, method="reference")
+    r = simulate(exp)
     return r.max_abs_psi_a, r.t_snap_natural, r.mu_snap, r.t_max, r.t_snap
 
 
+#: Defaults of a keyword call of :func:`sweep` where they differ from :class:`Experiment`'s.
+SWEEP_DEFAULTS = {"method": "fast"}
+
+
 def sweep(
-    rate,
+    experiment=None,
+    /,
     *,
-    phase=0.0,
-    dalpha=1e-3,
+    rate=None,
+    phase=None,
+    dalpha=None,
     gamma=None,
     psi_a0=None,
-    mu0: float = 0.35,
-    protocol: str = "rest",
-    model: str = "linear",
-    beta: float = 0.110,
-    l0c: float = 0.655,
-    alpha: float | None = None,
-    t_osc: float = 9.477,
-    time_unit: str = "t_osc",
-    window="through-snap",
-    t_ramp: float = 1.0,
-    rtol: float = 1e-10,
-    atol: float = 1e-12,
-    method: str = "fast",
     n_workers: int | None = None,
     progress: bool = True,
     chunk: int = 2048,
+    **kwargs,
 ):
     """Run a grid of unloading experiments.
 
     Parameters
     ----------
-    rate : float or sequence of float
+    experiment : Experiment, float or sequence of float
+        The base experiment of every grid point (its fields that are not swept are shared), or
+        the rate axis with the other fields as keywords (``sweep([0.05, 0.1], dalpha=1e-3)``;
+        then ``method`` defaults to ``"fast"`` and ``dalpha`` to ``1e-3``).
+    rate : float or sequence of float, optional
         Unloading rates ``|dμ/dt|`` (> 0) per ``time_unit``: per ``t_osc`` (the paper's
-        ``|μ̇|``, default) or per natural time ``t̂ = α √(k/m) t``.
-    phase : float or sequence of float
+        ``|μ̇|``, default) or per natural time ``t̂ = α √(k/m) t``. Default: the experiment's.
+    phase : float or sequence of float, optional
         Precursor phases ``φ`` in radians (see :mod:`truss.dynamics._protocols`); use
-        :func:`truss.sweeps.phase_grid` for an equispaced grid on ``[0, 2π)``.
-    dalpha : float or sequence of float
-        Imperfections ``δα̂ = δα/α`` (dimensionless).
+        :func:`truss.sweeps.phase_grid` for an equispaced grid on ``[0, 2π)``. Default: the
+        experiment's.
+    dalpha : float or sequence of float, optional
+        Imperfections ``δα̂ = δα/α`` (dimensionless). Default: the experiment's.
     gamma : float or sequence of float, optional
-        ``γ = ψ_A⁰/δα̂ >= 0`` (the paper's ratio): ``ψ_A⁰ = γ |δα̂|``. Default ``0``.
+        ``γ = ψ_A⁰/δα̂ >= 0`` (the paper's ratio): ``ψ_A⁰ = γ |δα̂|``.
     psi_a0 : float or sequence of float, optional
-        Precursor amplitudes ``ψ_A⁰ >= 0`` instead of ``gamma`` (exclusive with it).
-    mu0, protocol, model, beta, l0c, alpha, t_osc, time_unit, window, t_ramp
-        As in :func:`truss.dynamics.simulate` (``t_osc`` in natural time units; a window pair and
-        ``t_ramp`` in ``time_unit``).
-    rtol, atol : float
-        Integrator tolerances (both paths use DOP853).
-    method : {"fast", "reference"}
-        ``"fast"``: compiled C++ on ``n_workers`` threads; ``"reference"``: SciPy ``solve_ivp``
-        in a pool of ``n_workers`` processes.
+        Precursor amplitudes ``ψ_A⁰ >= 0`` instead of ``gamma`` (exclusive with it). With
+        neither, the amplitude axis is ``γ = 0`` for a keyword call and the experiment's
+        ``ψ_A⁰`` for an experiment.
     n_workers : int, optional
-        Threads or processes (default ``os.cpu_count()``).
+        Threads (``method="fast"``: compiled C++) or processes (``"reference"``: SciPy
+        ``solve_ivp``); default ``os.cpu_count()``.
     progress : bool
         Show a tqdm progress bar.
     chunk : int
         Cases per compiled batch call (granularity of the progress bar).
+    **kwargs
+        Fields of :class:`~truss.dynamics.Experiment` (``mu0``, ``protocol``, ``model``,
+        ``beta``, ``l0c``, ``alpha``, ``t_osc``, ``time_unit``, ``window``, ``t_ramp``,
+        ``rtol``, ``atol``, ``method``), or changes to the given experiment.
 
     Returns
     -------
@@ -101,103 +98,143 @@ def sweep(
         ``f = b1 - b2 μ + b3 ψ_S²`` over the window), ``nstep``, ``nfev``. Coordinates carry
         units in ``attrs["units"]``; the dataset's attrs record every setting.
     """
-    import xarray as xr
-
-    from ..dynamics import _setup
-
-    method = as_choice("method", method, METHODS)
+    base, axes = _base_and_axes(experiment, rate, phase, dalpha, gamma, psi_a0, kwargs)
     if n_workers is None:
         n_workers = os.cpu_count() or 1
     n_workers = as_int_in_range("n_workers", n_workers, 1, 1024)
     chunk = as_int_in_range("chunk", chunk, 1, 10_000_000)
-    tu_name = "t_osc" if time_unit == "t_osc" else "natural time"
+    grid = _Grid(base, *axes)
+    if base.method == "fast":
+        data = _run_fast(grid, n_workers, progress, chunk)
+    else:
+        data = _run_reference(grid, n_workers, progress)
+    return _dataset(grid, data)
+
+
+def _base_and_axes(experiment, rate, phase, dalpha, gamma, psi_a0, kwargs):
+    """The base experiment and the four validated axes of a :func:`sweep` call."""
+    keyword_call = not isinstance(experiment, Experiment)
+    if keyword_call:
+        if experiment is not None and rate is not None:
+            raise ParameterError("rate given twice (positionally and as rate=)")
+        rate = experiment if experiment is not None else rate
+        dalpha = 1e-3 if dalpha is None else dalpha
+        base = as_experiment(None, {**kwargs, "rate": None}, SWEEP_DEFAULTS)
+    else:
+        base = as_experiment(experiment, kwargs)
+        rate = base.rate if rate is None else rate
+        dalpha = base.dalpha if dalpha is None else dalpha
+        if gamma is None and psi_a0 is None:
+            psi_a0 = base.psi_a0
+    if rate is None:
+        raise ParameterError("rate is required (finite numbers > 0 per time_unit)")
+    tu_name = "t_osc" if base.time_unit == "t_osc" else "natural time"
     rates = as_axis(f"rate (per {tu_name})", rate, positive=True)
-    phases = as_axis("phase (radians)", phase)
+    phases = as_axis("phase (radians)", base.phase if phase is None else phase)
     dalphas = as_axis("dalpha", dalpha)
     if gamma is not None and psi_a0 is not None:
         raise ParameterError("give either gamma (= psi_a0/dalpha) or psi_a0, not both")
     if psi_a0 is not None:
-        amp_name = "psi_a0"
         amps = as_axis("psi_a0", psi_a0, nonnegative=True)
-        amp_table = np.broadcast_to(amps[None, :], (dalphas.size, amps.size))
-    else:
-        amp_name = "gamma"
-        amps = as_axis("gamma", 0.0 if gamma is None else gamma, nonnegative=True)
-        if np.any(dalphas == 0) and np.any(amps > 0):
-            raise ParameterError(
-                "gamma = psi_a0/dalpha is undefined for dalpha = 0; sweep psi_a0 instead"
-            )
-        amp_table = np.abs(dalphas)[:, None] * amps[None, :]  # psi_a0 for (dalpha, gamma)
+        return base, (rates, phases, dalphas, "psi_a0", amps)
+    amps = as_axis("gamma", 0.0 if gamma is None else gamma, nonnegative=True)
+    if np.any(dalphas == 0) and np.any(amps > 0):
+        raise ParameterError(
+            "gamma = psi_a0/dalpha is undefined for dalpha = 0; sweep psi_a0 instead"
+        )
+    return base, (rates, phases, dalphas, "gamma", amps)
 
-    common = dict(
-        mu0=mu0,
-        protocol=protocol,
-        model=model,
-        beta=beta,
-        l0c=l0c,
-        alpha=alpha,
-        t_osc=t_osc,
-        time_unit=time_unit,
-        window=window,
-        t_ramp=t_ramp,
+
+class _Grid:
+    """The grid ``rate × δα̂ × amplitude × phase`` of a sweep, with one validated experiment per
+    ``(δα̂, amplitude)`` (the rate and phase enter only the initial state)."""
+
+    def __init__(self, base, rates, phases, dalphas, amp_name, amps):
+        self.base, self.rates, self.phases, self.dalphas = base, rates, phases, dalphas
+        self.amp_name, self.amps = amp_name, amps
+        if amp_name == "psi_a0":
+            self.amp_table = np.broadcast_to(amps[None, :], (dalphas.size, amps.size))
+        else:
+            self.amp_table = np.abs(dalphas)[:, None] * amps[None, :]  # ψ_A⁰ of (δα̂, γ)
+        self.exps = {
+            (j, k): base.replace(
+                rate=float(rates[0]), dalpha=float(d), psi_a0=float(self.amp_table[j, k]), phase=0.0
+            )
+            for j, d in enumerate(dalphas)
+            for k in range(amps.size)
+        }
+        self.scale = base.unit_scale  # natural time per time unit
+        self.rates_nat = rates / self.scale
+        self.shape = (rates.size, dalphas.size, amps.size, phases.size)
+        self.n = int(np.prod(self.shape))
+
+
+_TIME_KEYS = ("t_snap", "t_max", "t_fmin")
+
+
+def _dataset(grid: _Grid, data: dict):
+    """The labelled dataset of a finished sweep (times converted to ``time_unit``)."""
+    import xarray as xr
+
+    base = grid.base
+    tu = "t_osc" if base.time_unit == "t_osc" else "natural time"
+    dims = ("rate", "dalpha", grid.amp_name, "phase")
+    attrs = _variable_attrs(tu)
+    data_vars = {}
+    for key, arr in data.items():
+        vals = arr.reshape(grid.shape)
+        data_vars[key] = (dims, vals / grid.scale if key in _TIME_KEYS else vals, attrs[key])
+    vmax = data["max_abs_psi_a"].reshape(grid.shape)
+    if np.all(grid.dalphas != 0):
+        g = vmax / grid.dalphas[None, :, None, None]
+        data_vars["growth"] = (dims, g, {"units": "1", "long_name": "growth G = max|psi_A|/dalpha"})
+    if np.all(grid.amp_table > 0):
+        a = vmax / np.asarray(grid.amp_table)[None, :, :, None]
+        data_vars["amplification"] = (
+            dims,
+            a,
+            {"units": "1", "long_name": "amplification A = max|psi_A|/psi_a0"},
+        )
+    return xr.Dataset(data_vars=data_vars, coords=_coords(grid, tu), attrs=_attrs(grid, tu))
+
+
+def _coords(grid: _Grid, tu: str) -> dict:
+    amp_long = (
+        "gamma = psi_a0/dalpha"
+        if grid.amp_name == "gamma"
+        else "precursor amplitude psi_a0 (angle/alpha)"
     )
-    # Validate the whole set-up once per (dalpha, amplitude) and build the initial states.
-    exps = {}
-    for j, d in enumerate(dalphas):
-        for k in range(amps.size):
-            exps[j, k] = _setup.make_experiment(
-                float(rates[0]), dalpha=float(d), psi_a0=float(amp_table[j, k]), phase=0.0, **common
-            )
-    for r in rates[1:]:  # rate-dependent checks (e.g. its unit), cheap
-        _setup.make_experiment(
-            float(r), dalpha=float(dalphas[0]), psi_a0=float(amp_table[0, 0]), **common
-        )
-    exp0 = exps[0, 0]
-    scale = exp0.unit_scale  # natural time per time unit
-    shape = (rates.size, dalphas.size, amps.size, phases.size)
-    n = int(np.prod(shape))
-
-    if method == "fast":
-        data = _run_fast(exps, rates / scale, phases, shape, n_workers, progress, chunk, rtol, atol)
-    else:
-        data = _run_reference(
-            rates, phases, dalphas, amp_table, shape, common, n_workers, progress, rtol, atol, scale
-        )
-
-    tu = "t_osc" if time_unit == "t_osc" else "natural time"
     coords = {
-        "rate": ("rate", rates, {"units": f"1/({tu})", "long_name": "unloading rate |dmu/dt|"}),
+        "rate": (
+            "rate",
+            grid.rates,
+            {"units": f"1/({tu})", "long_name": "unloading rate |dmu/dt|"},
+        ),
         "rate_natural": (
             "rate",
-            rates / scale,
+            grid.rates_nat,
             {"units": "1/(natural time)", "long_name": "rate per natural time"},
         ),
         "dalpha": (
             "dalpha",
-            dalphas,
+            grid.dalphas,
             {"units": "1", "long_name": "imperfection delta alpha/alpha"},
         ),
-        amp_name: (
-            amp_name,
-            amps,
-            {
-                "units": "1",
-                "long_name": "gamma = psi_a0/dalpha"
-                if amp_name == "gamma"
-                else "precursor amplitude psi_a0 (angle/alpha)",
-            },
-        ),
-        "phase": ("phase", phases, {"units": "rad", "long_name": "precursor phase"}),
+        grid.amp_name: (grid.amp_name, grid.amps, {"units": "1", "long_name": amp_long}),
+        "phase": ("phase", grid.phases, {"units": "rad", "long_name": "precursor phase"}),
     }
-    if amp_name == "gamma":
+    if grid.amp_name == "gamma":
         coords["psi_a0"] = (
             ("dalpha", "gamma"),
-            np.asarray(amp_table),
+            np.asarray(grid.amp_table),
             {"units": "1", "long_name": "precursor amplitude psi_a0 = gamma |dalpha|"},
         )
-    dims = ("rate", "dalpha", amp_name, "phase")
+    return coords
+
+
+def _variable_attrs(tu: str) -> dict:
     tunits = {"units": tu}
-    var_attrs = {
+    return {
         "max_abs_psi_a": {"units": "1", "long_name": "max |psi_A| over the window"},
         "psi_a_at_max": {"units": "1", "long_name": "psi_A at the maximum of |psi_A| (signed)"},
         "t_snap": dict(tunits, long_name="snap instant (first upward zero of psi_S)"),
@@ -208,66 +245,59 @@ def sweep(
         "nstep": {"units": "1", "long_name": "accepted integrator steps"},
         "nfev": {"units": "1", "long_name": "right-hand-side evaluations"},
     }
-    data_vars = {}
-    for key, arr in data.items():
-        vals = arr.reshape(shape)
-        if key in ("t_snap", "t_max", "t_fmin"):
-            vals = vals / scale
-        data_vars[key] = (dims, vals, var_attrs[key])
-    vmax = data["max_abs_psi_a"].reshape(shape)
-    if np.all(dalphas != 0):
-        data_vars["growth"] = (
-            dims,
-            vmax / dalphas[None, :, None, None],
-            {"units": "1", "long_name": "growth G = max|psi_A|/dalpha"},
-        )
-    if np.all(amp_table > 0):
-        data_vars["amplification"] = (
-            dims,
-            vmax / np.asarray(amp_table)[None, :, :, None],
-            {"units": "1", "long_name": "amplification A = max|psi_A|/psi_a0"},
-        )
+
+
+def _attrs(grid: _Grid, tu: str) -> dict:
     from .. import __version__
 
-    win = window if isinstance(window, str) else f"({window[0]}, {window[1]}) {tu}"
-    attrs = {
+    b = grid.base
+    win = b.window if isinstance(b.window, str) else f"({b.window[0]}, {b.window[1]}) {tu}"
+    return {
         "title": "vmtruss unloading sweep",
-        "model": model,
-        "protocol": protocol,
-        "mu0": float(mu0),
-        "beta": float(beta),
-        "l0c": float(l0c),
-        "alpha": float(alpha) if alpha is not None else "none",
-        "t_osc": float(exp0.t_osc),
-        "time_unit": time_unit,
+        "model": b.model,
+        "protocol": b.protocol,
+        "mu0": float(b.mu0),
+        "beta": float(b.beta),
+        "l0c": float(b.l0c),
+        "alpha": float(b.alpha) if b.alpha is not None else "none",
+        "t_osc": float(b.t_osc),
+        "time_unit": b.time_unit,
         "window": win,
-        "t_ramp": float(t_ramp),
+        "t_ramp": float(b.t_ramp),
         "t_ramp_units": tu,
-        "rtol": float(rtol),
-        "atol": float(atol),
-        "method": method,
+        "rtol": float(b.rtol),
+        "atol": float(b.atol),
+        "method": b.method,
         "integrator": "DOP853",
-        "n_cases": n,
+        "n_cases": grid.n,
         "vmtruss_version": __version__,
         "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "conventions": "truss.dynamics._protocols (natural time t^ = alpha sqrt(k/m) t; "
         "t_osc units: t^/t_osc)",
     }
-    return xr.Dataset(data_vars=data_vars, coords=coords, attrs=attrs)
 
 
-def _run_fast(exps, rates_nat, phases, shape, n_workers, progress, chunk, rtol, atol):
-    from ..dynamics import _setup
-    from ..dynamics._fast import integrate_fast_batch
+_FAST_KEYS = (
+    "max_abs_psi_a",
+    "psi_a_at_max",
+    "t_snap",
+    "mu_snap",
+    "t_max",
+    "f_min",
+    "t_fmin",
+    "nstep",
+    "nfev",
+)
 
-    nr, nd, na, nph = shape
-    exp0 = exps[0, 0]
+
+def _fast_inputs(grid: _Grid):
+    """Initial states, parameter vectors and rates of every case, flattened in grid order."""
+    nr, nd, na, nph = grid.shape
     y_list, p_list = [], []
     for j in range(nd):
         for k in range(na):
-            exp = exps[j, k]
-            y = _setup.initial_state(exp, rates_nat[:, None], phases[None, :])  # (nr, nph, N)
-            y_list.append(y)
+            exp = grid.exps[j, k]
+            y_list.append(exp.initial_states(grid.rates_nat[:, None], grid.phases[None, :]))
             p_list.append(np.asarray(exp.params(exp.mu0), dtype=float))
     nstate = y_list[0].shape[-1]
     y0 = np.empty((nr, nd, na, nph, nstate))
@@ -276,23 +306,14 @@ def _run_fast(exps, rates_nat, phases, shape, n_workers, progress, chunk, rtol, 
         j, k = divmod(idx, na)
         y0[:, j, k] = y
         params[:, j, k] = p
-    n = nr * nd * na * nph
-    y0 = y0.reshape(n, nstate)
-    params = params.reshape(n, -1)
-    rate = np.broadcast_to(rates_nat[:, None, None, None], shape).reshape(n)
-    keys = (
-        "max_abs_psi_a",
-        "psi_a_at_max",
-        "t_snap",
-        "mu_snap",
-        "t_max",
-        "f_min",
-        "t_fmin",
-        "nstep",
-        "nfev",
-    )
-    out = {k: np.empty(n, dtype=np.int64 if k in ("nstep", "nfev") else float) for k in keys}
-    window = exp0.window
+    rate = np.broadcast_to(grid.rates_nat[:, None, None, None], grid.shape).reshape(grid.n)
+    return y0.reshape(grid.n, nstate), params.reshape(grid.n, -1), rate
+
+
+def _run_fast(grid: _Grid, n_workers, progress, chunk):
+    y0, params, rate = _fast_inputs(grid)
+    n, exp0 = grid.n, grid.exps[0, 0]
+    out = {k: np.empty(n, dtype=np.int64 if k in ("nstep", "nfev") else float) for k in _FAST_KEYS}
     with _progress(n, progress, "sweep (compiled)") as bar:
         for s in range(0, n, chunk):
             e = min(n, s + chunk)
@@ -305,21 +326,21 @@ def _run_fast(exps, rates_nat, phases, shape, n_workers, progress, chunk, rtol, 
                     rate_natural=rate[s:e],
                     protocol=exp0.protocol,
                     t_ramp=exp0.t_ramp_natural,
-                    window=window,
+                    window=exp0.window_natural,
                     t_osc=exp0.t_osc,
-                    rtol=rtol,
-                    atol=atol,
+                    rtol=exp0.rtol,
+                    atol=exp0.atol,
                     n_threads=n_workers,
                 )
             except (RuntimeError, ValueError) as exc:
-                raise type(exc)(_locate(exc, s, shape, rates_nat, exps, phases)) from None
-            for k in keys:
+                raise type(exc)(_locate(exc, s, grid)) from None
+            for k in _FAST_KEYS:
                 out[k][s:e] = res[k]
             bar.update(e - s)
     return out
 
 
-def _locate(exc, offset, shape, rates_nat, exps, phases) -> str:
+def _locate(exc, offset, grid: _Grid) -> str:
     """The error message of a failed batch, with the failing case's grid coordinates."""
     import re
 
@@ -328,36 +349,31 @@ def _locate(exc, offset, shape, rates_nat, exps, phases) -> str:
     if not m:
         return msg
     i = offset + int(m.group(1))
-    ir, j, k, ip = np.unravel_index(i, shape)
-    exp = exps[j, k]
+    ir, j, k, ip = np.unravel_index(i, grid.shape)
+    exp, r = grid.exps[j, k], grid.rates_nat[ir]
     return (
-        f"sweep case rate={rates_nat[ir] * exp.unit_scale:.6g} per {exp.time_unit} "
-        f"(natural {rates_nat[ir]:.6g}), dalpha={exp.dalpha:.6g}, psi_a0={exp.psi_a0:.6g}, "
-        f"phase={phases[ip]:.6g} rad: {m.group(2)}"
+        f"sweep case rate={r * exp.unit_scale:.6g} per {exp.time_unit} "
+        f"(natural {r:.6g}), dalpha={exp.dalpha:.6g}, psi_a0={exp.psi_a0:.6g}, "
+        f"phase={grid.phases[ip]:.6g} rad: {m.group(2)}"
     )
 
 
-def _run_reference(
-    rates, phases, dalphas, amp_table, shape, common, n_workers, progress, rtol, atol, scale
-):
+def _reference_cases(grid: _Grid) -> list:
+    return [
+        grid.base.replace(
+            rate=float(r), dalpha=float(d), psi_a0=float(grid.amp_table[j, k]), phase=float(ph)
+        )
+        for r in grid.rates
+        for j, d in enumerate(grid.dalphas)
+        for k in range(grid.amps.size)
+        for ph in grid.phases
+    ]
+
+
+def _run_reference(grid: _Grid, n_workers, progress):
     from concurrent.futures import ProcessPoolExecutor
 
-    cases = []
-    for r in rates:
-        for j, d in enumerate(dalphas):
-            for k in range(amp_table.shape[1]):
-                for ph in phases:
-                    cases.append(
-                        dict(
-                            common,
-                            rate=float(r),
-                            dalpha=float(d),
-                            psi_a0=float(amp_table[j, k]),
-                            phase=float(ph),
-                            rtol=rtol,
-                            atol=atol,
-                        )
-                    )
+    cases = _reference_cases(grid)
     n = len(cases)
     out = {k: np.empty(n) for k in ("max_abs_psi_a", "t_snap", "mu_snap", "t_max")}
 
@@ -366,7 +382,7 @@ def _run_reference(
         out["max_abs_psi_a"][i] = vmax
         out["t_snap"][i] = t_snap_nat
         out["mu_snap"][i] = mu_snap
-        out["t_max"][i] = t_max * scale  # simulate returns time_unit; stored natural here
+        out["t_max"][i] = t_max * grid.scale  # simulate returns time_unit; stored natural here
 
     with _progress(n, progress, "sweep (reference)") as bar:
         if n_workers == 1 or n == 1:

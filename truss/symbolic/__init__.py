@@ -14,6 +14,7 @@ import sympy as sp
 
 from . import _symbols as symbols
 from ._derive import Derivation, derive
+from ._expansion import paper_form
 from ._geometry import exact_energy, geometry
 from ._geometry import exact_energy_masses as exact_energy_scaled
 from ._geometry import exact_lagrangian as _exact_lagrangian
@@ -30,6 +31,7 @@ __all__ = [
     "slaved_widths",
     "reduced_energy",
     "coefficients",
+    "paper_form",
     "kinetic_energy",
     "equations_of_motion",
 ]

@@ -1,0 +1,345 @@
+"""The unloading experiment: one immutable, validated description carried through a computation.
+
+An :class:`Experiment` holds everything that defines an unloading experiment of the truss:
+the truss (model level, β, L0C, the clamp angle α of the exact model, the time unit t_osc),
+the loading (μ0, the rate and the start protocol), the imperfection and the precursor, the
+window of the reported maximum, and the numerical settings. Every public entry point
+(:func:`truss.dynamics.simulate`, :func:`~truss.dynamics.critical_rate`,
+:func:`~truss.dynamics.phase_envelope`, :func:`truss.sweeps.sweep`, :func:`truss.rod.check` and
+the command line) builds one from its keywords or accepts one; the model's parameter vector,
+coefficients and start state are derived once per object.
+
+The definitions of the protocols, the precursor and the windows are in
+:mod:`truss.dynamics._protocols` (see the *Conventions* page of the documentation).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from .. import statics
+from ..constants import BETA, L0C, T_OSC
+from ..validation import (
+    ParameterError,
+    as_choice,
+    as_finite,
+    as_in_range,
+    as_nonnegative,
+    as_positive,
+)
+from ._protocols import PROTOCOLS, WINDOWS
+
+__all__ = ["Experiment", "TIME_UNITS", "METHODS", "INTEGRATORS", "as_experiment"]
+
+#: Time units of rates and times in the API: the paper's ``t̃ = t̂/t_osc`` or natural time ``t̂``.
+TIME_UNITS: tuple[str, ...] = ("t_osc", "natural")
+#: Integration paths: SciPy ``solve_ivp`` or the compiled core.
+METHODS: tuple[str, ...] = ("reference", "fast")
+#: ``solve_ivp`` methods of the reference path.
+INTEGRATORS: tuple[str, ...] = ("DOP853", "RK45", "Radau", "BDF", "LSODA")
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """An unloading experiment of the truss, validated on construction.
+
+    Values are kept as the user gave them (in ``time_unit``); the ``*_natural`` properties give
+    them in natural time ``t̂ = α √(k/m) t``, the time of the equations of motion.
+
+    Parameters
+    ----------
+    rate : float, optional
+        Unloading rate ``|dμ/dt| > 0`` per ``time_unit`` (the paper's ``|μ̇|`` per ``t_osc`` by
+        default). Optional only for computations that choose the rate themselves (the critical
+        rate, a sweep's rate axis).
+    mu0 : float
+        Initial end-shortening μ0 = δl/(α² l) (dimensionless), above the loss of stability of
+        the inverted state (μ_c for the paper's truss).
+    dalpha : float
+        Imperfection δα̂ = δα/α (dimensionless; the clamps are at α(1 ± δα̂/2)).
+    psi_a0 : float
+        Precursor amplitude ψ_A⁰ >= 0 (an angle in units of α; γ = ψ_A⁰/δα̂).
+    phase : float
+        Precursor phase φ in radians.
+    protocol : {"rest", "slow-manifold", "ramp"}
+        Start protocol.
+    t_ramp : float
+        Ramp duration of the ``"ramp"`` protocol, in ``time_unit`` (> 0).
+    window : {"to-snap", "through-snap"} or (float, float)
+        Window of the reported ``max|ψ_A|``: a named window or ``(start, end)`` in ``time_unit``.
+    model : {"linear", "quartic", "exact"}
+        Model level: the paper's linear-in-ψ_A equations, the full quartic reduced model, or the
+        exact truss at finite α.
+    beta, l0c : float
+        β = 3B/(α² k l0²) and L0C = l0c/l0 (dimensionless, > 0).
+    alpha : float, optional
+        Clamp angle α in radians, in (0, 1); required by, and only by, the exact model.
+    t_osc : float
+        The time unit t_osc in natural time units (> 0; the paper's 9.477).
+    time_unit : {"t_osc", "natural"}
+        Unit of ``rate``, ``t_ramp``, a window pair and of the times reported.
+    rtol, atol : float
+        Integrator tolerances (SciPy's error norm, both paths), each in (0, 1e-2].
+    method : {"reference", "fast"}
+        SciPy ``solve_ivp`` or the compiled core (``truss._odecore``).
+    integrator : {"DOP853", "RK45", "Radau", "BDF", "LSODA"}
+        ``solve_ivp`` method of the reference path (the implicit ones use the generated
+        Jacobian).
+
+    Raises
+    ------
+    ParameterError
+        For any value outside its range; the message names the parameter and the range.
+
+    Examples
+    --------
+    >>> from truss import Experiment, simulate
+    >>> exp = Experiment(rate=0.05, dalpha=1e-3, protocol="slow-manifold")
+    >>> faster = exp.replace(rate=0.5)
+    """
+
+    rate: float | None = None
+    mu0: float = 0.35
+    dalpha: float = 0.0
+    psi_a0: float = 0.0
+    phase: float = 0.0
+    protocol: str = "rest"
+    t_ramp: float = 1.0
+    window: str | tuple = "through-snap"
+    model: str = "linear"
+    beta: float = BETA
+    l0c: float = L0C
+    alpha: float | None = None
+    t_osc: float = T_OSC
+    time_unit: str = "t_osc"
+    rtol: float = 1e-10
+    atol: float = 1e-12
+    method: str = "reference"
+    integrator: str = "DOP853"
+
+    def __post_init__(self):
+        for name, value in _validated(self).items():
+            object.__setattr__(self, name, value)
+        _check_start(self)
+
+    # ------------------------------------------------------------------ construction
+    def replace(self, **changes) -> Experiment:
+        """A copy with some fields changed (validated again).
+
+        Raises
+        ------
+        ParameterError
+            For an unknown field name or an invalid value.
+        """
+        _check_names(changes)
+        return dataclasses.replace(self, **changes)
+
+    def as_dict(self) -> dict:
+        """The fields as a JSON-able dict (a window pair as a list)."""
+        out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        if isinstance(out["window"], tuple):
+            out["window"] = list(out["window"])
+        return out
+
+    def __getstate__(self):
+        # derived values (generated modules, arrays) are rebuilt after unpickling
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    def __setstate__(self, state):
+        for name, value in state.items():
+            object.__setattr__(self, name, value)
+
+    # ------------------------------------------------------------------ units
+    @property
+    def unit_scale(self) -> float:
+        """Natural time per user time unit (``t_osc`` or 1)."""
+        return self.t_osc if self.time_unit == "t_osc" else 1.0
+
+    @property
+    def rate_natural(self) -> float:
+        """``r = |dμ/dt̂|`` per natural time."""
+        if self.rate is None:
+            raise ParameterError("rate is required (a finite number > 0 per time_unit)")
+        return self.rate / self.unit_scale
+
+    @property
+    def t_ramp_natural(self) -> float:
+        """Ramp duration in natural time."""
+        return self.t_ramp * self.unit_scale
+
+    @property
+    def window_natural(self):
+        """The window: its name, or ``(start, end)`` in natural time."""
+        if isinstance(self.window, str):
+            return self.window
+        s = self.unit_scale
+        return (self.window[0] * s, self.window[1] * s)
+
+    # ------------------------------------------------------------------ derived once
+    @cached_property
+    def module(self):
+        """The generated module of the model level (:func:`truss.codegen.load_model`)."""
+        return statics.load(self.model)
+
+    @cached_property
+    def coefficients(self) -> dict:
+        """a0…a4, b1…b4 of the reduced energy at (β, L0C)."""
+        return statics.coefficients(self.beta, self.l0c)
+
+    @cached_property
+    def _param_template(self) -> tuple[list, int]:
+        values = {"mu": self.mu0, "dalpha": self.dalpha, "beta": self.beta, "l0c": self.l0c}
+        if self.alpha is not None:
+            values["alpha"] = self.alpha
+        names = self.module.PARAMS
+        return [values[n] for n in names], names.index("mu")
+
+    def params(self, mu: float) -> tuple:
+        """The generated model's parameter tuple (its ``PARAMS`` order) at end-shortening ``mu``."""
+        p, i_mu = self._param_template
+        p = list(p)
+        p[i_mu] = as_finite("mu", mu)
+        return tuple(p)
+
+    @property
+    def start(self):
+        """``(q, dq/dμ, ω_A)`` of the start: the equilibrium at μ0, its slow-manifold direction
+        and the antisymmetric angular frequency (per natural time); read-only arrays."""
+        from ._setup import start_state
+
+        return start_state(self)
+
+    @cached_property
+    def y0(self) -> np.ndarray:
+        """The state at ``t̂ = 0`` (model coordinates, velocities per natural time; read-only)."""
+        from ._setup import initial_state
+
+        y = initial_state(self)
+        y.setflags(write=False)
+        return y
+
+    def initial_states(self, rate_natural=None, phase=None) -> np.ndarray:
+        """States at ``t̂ = 0`` broadcast over ``rate_natural`` (per natural time) and ``phase``
+        (radians); shape ``broadcast + (NSTATE,)``."""
+        from ._setup import initial_state
+
+        return initial_state(self, rate_natural, phase)
+
+    # ------------------------------------------------------------------ coordinates
+    def to_reduced(self, y, mu: float):
+        """Reduced variables (ψ_S, ψ_A, dψ_S/dt̂, dψ_A/dt̂) of a model state at ``mu``."""
+        y = np.asarray(y, dtype=float)
+        if statics.is_reduced(self.model):
+            return y
+        return np.asarray(self.module.to_reduced(y, *self.params(mu)), dtype=float)[:4]
+
+    def from_reduced(self, z, mu: float, dmu: float = 0.0):
+        """Model state of reduced variables ``z`` at ``mu`` (``dmu`` = dμ/dt̂)."""
+        z = np.asarray(z, dtype=float)
+        if statics.is_reduced(self.model):
+            return z
+        return np.asarray(self.module.from_reduced(z, *self.params(mu), dmu=dmu), dtype=float)
+
+
+_FIELDS = tuple(f.name for f in dataclasses.fields(Experiment))
+
+
+def _check_names(changes) -> None:
+    unknown = sorted(set(changes) - set(_FIELDS))
+    if unknown:
+        raise ParameterError(
+            f"unknown experiment parameter(s) {', '.join(unknown)} (allowed: {', '.join(_FIELDS)})"
+        )
+
+
+def _validated(e: Experiment) -> dict:
+    """Normalised field values; raises :class:`ParameterError` naming the first bad one."""
+    time_unit = as_choice("time_unit", e.time_unit, TIME_UNITS)
+    t_osc = as_positive("t_osc", e.t_osc)
+    scale = t_osc if time_unit == "t_osc" else 1.0
+    unit = "t_osc" if time_unit == "t_osc" else "natural time"
+    v = {"time_unit": time_unit, "t_osc": t_osc}
+    v["rate"] = None if e.rate is None else as_positive(f"rate (per {unit})", e.rate)
+    v["model"] = as_choice("model", e.model, statics.MODELS)
+    v["protocol"] = as_choice("protocol", e.protocol, PROTOCOLS)
+    v["mu0"] = as_finite("mu0", e.mu0)
+    v["dalpha"] = as_finite("dalpha", e.dalpha)
+    v["psi_a0"] = as_nonnegative("psi_a0", e.psi_a0)
+    v["phase"] = as_finite("phase (radians)", e.phase)
+    v["beta"] = as_positive("beta", e.beta)
+    v["l0c"] = as_positive("l0c", e.l0c)
+    v["t_ramp"] = as_positive(f"t_ramp (in {time_unit} units)", e.t_ramp)
+    v["alpha"] = _alpha(v["model"], e.alpha)
+    v["window"] = _window(e.window, time_unit, scale)
+    for name in ("rtol", "atol"):
+        v[name] = as_in_range(name, getattr(e, name), 0.0, 1e-2, lo_open=True)
+    v["method"] = as_choice("method", e.method, METHODS)
+    v["integrator"] = as_choice("integrator", e.integrator, INTEGRATORS)
+    return v
+
+
+def _alpha(model: str, alpha):
+    if model == "exact":
+        if alpha is None:
+            raise ParameterError("alpha (clamp angle, radians) is required by the exact model")
+        alpha = as_positive("alpha (radians)", alpha)
+        if alpha >= 1.0:
+            raise ParameterError(f"alpha must be a finite number in (0, 1) radians (got {alpha})")
+        return alpha
+    if alpha is not None:
+        raise ParameterError(
+            "alpha is only used by model='exact' (got a value for a reduced model)"
+        )
+    return None
+
+
+def _window(window, time_unit: str, scale: float):
+    if isinstance(window, str):
+        return as_choice("window", window, WINDOWS)
+    try:
+        w0, w1 = window
+    except (TypeError, ValueError):
+        raise ParameterError(
+            f"window must be one of {WINDOWS} or a pair (start, end) (got {window!r})"
+        ) from None
+    w0 = as_nonnegative(f"window start (in {time_unit} units)", w0)
+    w1 = as_finite(f"window end (in {time_unit} units)", w1)
+    if not w1 > w0:
+        raise ParameterError(f"window must end after it begins (got start={w0}, end={w1})")
+    return (w0, w1)
+
+
+def _check_start(e: Experiment) -> None:
+    """μ0 must lie above the loss of stability of the perfect inverted state."""
+    mu_loss, loss = statics.loss_of_inverted_state(e.coefficients)
+    if not e.mu0 > mu_loss:
+        mu_star, _ = statics.fold_closed_form(e.coefficients)
+        what = "mu_c" if loss == "pitchfork" else "mu*"
+        raise ParameterError(
+            f"mu0 must be > {what} = {mu_loss:.6g} (the inverted state loses stability there; the "
+            f"symmetric fold is at mu* = {mu_star:.6g}) (got {e.mu0})"
+        )
+
+
+def as_experiment(experiment, kwargs: dict, defaults: dict | None = None) -> Experiment:
+    """The experiment of a public call ``f(experiment_or_rate, **kwargs)`` (for entry points
+    built on the experiment, in this package and its siblings).
+
+    ``experiment`` is an :class:`Experiment` (``kwargs`` then replace some of its fields), a rate
+    (a number: the experiment is built from ``kwargs``, with the entry point's ``defaults`` for
+    the fields not given) or None (built from ``kwargs`` and ``defaults``).
+    """
+    _check_names(kwargs)
+    if isinstance(experiment, Experiment):
+        return experiment.replace(**kwargs) if kwargs else experiment
+    fields = dict(defaults or {})
+    fields.update(kwargs)
+    if experiment is not None:
+        if "rate" in kwargs:
+            raise ParameterError("rate given twice (positionally and as rate=)")
+        fields["rate"] = experiment
+    return Experiment(**fields)
