@@ -40,5 +40,12 @@ file(GLOB VMT_ROD_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/rod
 vmt_module(_rodcore truss ${VMT_ROD_SOURCES})
 
 # Compiled integrators for the generated reduced/exact truss equations (cpp/ode, cpp/generated).
+# Every generated model is compiled in (cpp/ode/models.h): a missing header is an error here.
+foreach(vmt_model IN ITEMS linear quartic exact)
+  if(NOT EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/generated/${vmt_model}.h")
+    message(FATAL_ERROR "cpp/generated/${vmt_model}.h is missing: regenerate the generated "
+                        "sources with `python -m truss.codegen`")
+  endif()
+endforeach()
 file(GLOB VMT_ODE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/ode/*.cpp")
 vmt_module(_odecore truss ${VMT_ODE_SOURCES})

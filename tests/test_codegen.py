@@ -1,21 +1,28 @@
 """Generated numerical code against the symbolic expressions, and regeneration."""
 
 import importlib
+import os
 import shutil
 import subprocess
 import sys
 import textwrap
 
+import mpmath
 import numpy as np
 import pytest
-
-sp = pytest.importorskip("sympy")
-mpmath = pytest.importorskip("mpmath")
+import sympy as sp
 
 from truss import symbolic as S  # noqa: E402
 from truss.codegen import MODEL_NAMES, load_coefficients, load_model  # noqa: E402
 
 PARAMS = {"mu": (0.1, 0.5), "dalpha": (-0.3, 0.3), "alpha": (0.05, 0.4)}
+
+
+def _cxx() -> str:
+    """The C++ compiler the build uses (a required tool: its absence fails the test)."""
+    cxx = shutil.which(os.environ.get("CXX", "c++")) or shutil.which("g++")
+    assert cxx, "no C++ compiler found (set CXX); the package cannot be built without one"
+    return cxx
 
 
 def _random_point(level, rng):
@@ -271,7 +278,6 @@ def test_generated_modules_import_only_numpy_and_math():
         assert imports <= {"math", "numpy"}, imports
 
 
-@pytest.mark.skipif(shutil.which("c++") is None, reason="no C++ compiler")
 def test_cpp_headers_match_python(tmp_path, rng, source_root):
     cases = {level: _random_point(level, rng) for level in MODEL_NAMES}
     lines = ["#include <cstdio>"]
@@ -285,12 +291,12 @@ def test_cpp_headers_match_python(tmp_path, rng, source_root):
             "  {",
             f"    const double y[] = {{{ys}}}; const double p[] = {{{ps}}};",
             f"    double d[{n}], J[{n * n}];",
-            f"    vmt_{level}_rhs(0.0, y, p, d); vmt_{level}_jac(0.0, y, p, J);",
+            f"    vmt::gen::{level}::rhs(0.0, y, p, d); vmt::gen::{level}::jac(0.0, y, p, J);",
             f'    for (int i = 0; i < {n}; ++i) std::printf("%.17g\\n", d[i]);',
             f'    for (int i = 0; i < {n * n}; ++i) std::printf("%.17g\\n", J[i]);',
-            f'    std::printf("%.17g\\n", vmt_{level}_potential(y, p));',
-            f'    std::printf("%.17g\\n", vmt_{level}_kinetic(y, p));',
-            f'    static_assert(vmt_{level}_nstate == {n}, "nstate");',
+            f'    std::printf("%.17g\\n", vmt::gen::{level}::potential(y, p));',
+            f'    std::printf("%.17g\\n", vmt::gen::{level}::kinetic(y, p));',
+            f'    static_assert(vmt::gen::{level}::nstate == {n}, "nstate");',
             "  }",
         ]
     lines += ["  return 0;", "}"]
@@ -299,7 +305,7 @@ def test_cpp_headers_match_python(tmp_path, rng, source_root):
     exe = tmp_path / "check"
     subprocess.run(
         [
-            "c++",
+            _cxx(),
             "-std=c++17",
             "-O1",
             "-Wall",

@@ -12,8 +12,8 @@ import importlib
 
 import numpy as np
 import pytest
+import truss._odecore as oc
 
-oc = pytest.importorskip("truss._odecore")
 from truss import ParameterError  # noqa: E402
 from truss.dynamics import (  # noqa: E402
     Experiment,
@@ -24,9 +24,9 @@ from truss.dynamics import (  # noqa: E402
     simulate,
 )
 
-pytestmark = pytest.mark.skipif(
-    "linear" not in oc.models(), reason="generated headers not compiled into truss._odecore"
-)
+
+def test_every_model_is_compiled_into_the_fast_path():
+    assert set(available_models()) == {"linear", "quartic", "exact"}
 
 
 def _gen(model):
@@ -37,8 +37,6 @@ def _gen(model):
 def test_compiled_rhs_equals_generated_python_rhs(model, rng):
     # Same symbolic equations printed to C++ and to Python: equal to round-off (1e-13 relative
     # to the largest term; the two printers order operations differently).
-    if model not in available_models():
-        pytest.skip(f"{model} not compiled in")
     mod = _gen(model)
     for _ in range(20):
         if model == "exact":
@@ -66,8 +64,6 @@ def test_compiled_rhs_equals_generated_python_rhs(model, rng):
 def test_compiled_exact_observables_equal_generated_to_reduced(rng):
     # The C++ conversion (masses' coordinates -> psi_S, psi_A and rates) mirrors the generated
     # truss._generated.exact.to_reduced; the psi components do not depend on mu.
-    if "exact" not in available_models():
-        pytest.skip("exact not compiled in")
     mod = _gen("exact")
     for _ in range(20):
         alpha = rng.uniform(0.01, 0.3)
@@ -214,8 +210,6 @@ def test_exact_model_fast_path_matches_solve_ivp_on_generated_rhs():
     # coordinates are O(1) and the velocities O(1/alpha)).
     from scipy.integrate import solve_ivp
 
-    if "exact" not in available_models():
-        pytest.skip("exact not compiled in")
     mod = _gen("exact")
     alpha, mu0, r = 0.05, 0.35, 0.05
     p = np.array([mu0, 1e-2, alpha, 0.11, 0.655])

@@ -9,17 +9,26 @@ machinery independently of the generated truss equations.
 from __future__ import annotations
 
 import importlib.util
+import os
 import pathlib
+import shutil
+import subprocess
 
 import numpy as np
 import pytest
+import truss._odecore as oc
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, minimize_scalar
 from scipy.special import airy
 
-oc = pytest.importorskip("truss._odecore")
-
 ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+def _cxx() -> str:
+    """The C++ compiler the build uses (a required tool: its absence fails the test)."""
+    cxx = shutil.which(os.environ.get("CXX", "c++")) or shutil.which("g++")
+    assert cxx, "no C++ compiler found (set CXX); the package cannot be built without one"
+    return cxx
 
 
 def _solve(name, y0, params, t0, t1, t_eval=(), rtol=1e-10, atol=1e-12, fixed_step=0.0):
@@ -362,3 +371,68 @@ def test_recorded_trajectory_matches_closed_form(window):
     np.testing.assert_array_equal(y[-1], r["y_final"][0])
     np.testing.assert_allclose(y[:, 0], -np.cos(WS * t), atol=1e-9)
     np.testing.assert_allclose(y[:, 1], _psi_a(t), atol=1e-9)
+
+
+def test_every_generated_model_is_compiled_in():
+    # cpp/ode/models.h includes each generated header unconditionally (a missing one is a build
+    # error), so no model can silently drop out of the compiled fast path.
+    assert oc.models() == ["linear", "quartic", "exact", "test-forced"]
+
+
+def _compile_and_run(tmp_path, source_root, code):
+    src = tmp_path / "check.cpp"
+    src.write_text(code)
+    exe = tmp_path / "check"
+    flags = ["-std=c++17", "-O1", "-Wall", "-Wextra", "-Werror"]
+    cmd = [_cxx(), *flags, "-I", str(source_root / "cpp"), str(src), "-o", str(exe)]
+    subprocess.run(cmd, check=True)
+    return subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout
+
+
+def test_root_finder_reports_failure(tmp_path, source_root):
+    # Brent's method converges on any bracketed finite function within the default 200
+    # iterations, so its failures cannot be provoked through the module; the header is checked
+    # directly instead: a cut-off iteration or a non-finite value is reported, never returned
+    # as a root, and the protocol turns a failure into an error naming what was sought.
+    code = r"""
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include "ode/protocol.h"
+using namespace vmt::ode;
+static const char* name(const RootResult& r) {
+  switch (r.status) {
+    case RootStatus::converged: return "converged";
+    case RootStatus::max_iterations: return "max_iterations";
+    case RootStatus::not_finite: return "not_finite";
+  }
+  return "?";
+}
+int main() {
+  auto g = [](double t) { return std::cos(t); };
+  const RootResult ok = brent_root(g, 0.0, 3.0, g(0.0), g(3.0));
+  const RootResult cut = brent_root(g, 0.0, 3.0, g(0.0), g(3.0), 0.0, 2);
+  auto nan = [](double) { return std::nan(""); };
+  const RootResult lost = brent_root(nan, 0.0, 3.0, 1.0, -1.0);
+  std::printf("%s %.17g\n%s %d\n%s\n", name(ok), ok.x, name(cut), cut.iterations, name(lost));
+  std::printf("%.17g\n", checked_root(ok, "the snap", 0.0, 3.0));
+  for (const RootResult& r : {cut, lost}) {
+    try {
+      const double x = checked_root(r, "the snap (psi_S = 0)", 0.0, 3.0);
+      std::printf("no error: %g\n", x);
+    } catch (const std::runtime_error& e) {
+      std::printf("%s\n", e.what());
+    }
+  }
+  return 0;
+}
+"""
+    lines = _compile_and_run(tmp_path, source_root, code).splitlines()
+    status, x = lines[0].split()
+    assert status == "converged" and abs(float(x) - np.pi / 2) <= 4e-16 * np.pi
+    assert lines[1] == "max_iterations 2"
+    assert lines[2] == "not_finite"
+    assert float(lines[3]) == float(x)
+    assert lines[4].startswith("root finder failed locating the snap (psi_S = 0) in [0, 3]")
+    assert "no convergence after 2 iterations" in lines[4]
+    assert "non-finite value" in lines[5]

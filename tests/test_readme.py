@@ -4,14 +4,11 @@ import pathlib
 import re
 import shlex
 
-import pytest
-
 README = pathlib.Path(__file__).resolve().parents[1] / "README.md"
 
 
 def _blocks(lang):
-    if not README.is_file():  # tests run against an installed package without the sources
-        pytest.skip("README.md not found beside tests/")
+    assert README.is_file(), "the tests run from a checkout: README.md must be beside tests/"
     return re.findall(rf"```{lang}\n(.*?)```", README.read_text(encoding="utf-8"), re.S)
 
 

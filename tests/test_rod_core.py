@@ -5,6 +5,8 @@ Closed forms: (βL)² = 22.3733, 61.6728, 120.9034 from cos β cosh β = 1; buck
 """
 
 import math
+import os
+import shutil
 import subprocess
 import sys
 import threading
@@ -27,6 +29,13 @@ from truss.rod import (
 from truss.rod._core import make_config
 
 EXT = 1e-7  # extensibility B/(EA L²): axial modes far above the three bending modes checked
+
+
+def _cxx() -> str:
+    """The C++ compiler the build uses (a required tool: its absence fails the test)."""
+    cxx = shutil.which(os.environ.get("CXX", "c++")) or shutil.which("g++")
+    assert cxx, "no C++ compiler found (set CXX); the package cannot be built without one"
+    return cxx
 
 
 def _straight(n, strain=0.0):
@@ -191,8 +200,10 @@ def test_solver_failure_is_an_exception_not_nan():
     cfg = make_config(ArchSpec(n_nodes=21), Protocol())
     cfg.max_newton = 1
     cfg.max_halvings = 0
-    with pytest.raises(RuntimeError, match="Newton did not converge"):
+    with pytest.raises(RuntimeError, match="Newton did not converge") as exc:
         rc.run_arch(cfg)
+    # the reason of the last rejected attempt is part of the message
+    assert "last attempt: max_newton iterations reached" in str(exc.value)
     from truss.rod._core import translate_errors
 
     with pytest.raises(RodSolverError), translate_errors():
@@ -221,3 +232,57 @@ def test_cli_reports_bad_input_in_one_line():
         )
         assert p.returncode == 2, p.stderr
         assert len(p.stderr.strip().splitlines()) == 1, p.stderr
+
+
+def test_banded_lu_reports_a_singular_matrix(tmp_path, source_root):
+    # The Newton matrices of the arch are far from singular, so a failed factorisation cannot
+    # be provoked through the module; the header is checked directly: a zero pivot is reported
+    # with its column, and solving with a failed factorisation is an error, not a silent NaN.
+    code = r"""
+#include <cstdio>
+#include <stdexcept>
+#include "rod/banded.h"
+using vmt::rod::BandMatrix;
+using vmt::rod::LuStatus;
+// tridiagonal (-1, d_i, -1); d = (1, 2, 2, 2, 1) is the singular path Laplacian
+static BandMatrix tridiag(double d0) {
+  BandMatrix a(5, 1, 1);
+  for (int i = 0; i < 5; ++i) {
+    a.add(i, i, (i == 0 || i == 4) ? d0 : 2.0);
+    if (i > 0) a.add(i, i - 1, -1.0);
+    if (i < 4) a.add(i, i + 1, -1.0);
+  }
+  return a;
+}
+int main() {
+  BandMatrix a = tridiag(2.0);
+  const LuStatus ok = a.factor();
+  double b[5] = {1.0, 0.0, 0.0, 0.0, 1.0};  // A (1, 1, 1, 1, 1)
+  a.solve(b);
+  std::printf("%d %d %.17g %.17g %.17g %.17g %.17g\n", ok.ok, ok.column, b[0], b[1], b[2], b[3],
+              b[4]);
+  BandMatrix s = tridiag(1.0);
+  const LuStatus bad = s.factor();
+  std::printf("%d %d %.17g\n", bad.ok, bad.column, bad.pivot);
+  try {
+    s.solve(b);
+    std::printf("no error\n");
+  } catch (const std::logic_error& e) {
+    std::printf("%s\n", e.what());
+  }
+  return 0;
+}
+"""
+    src = tmp_path / "check.cpp"
+    src.write_text(code)
+    exe = tmp_path / "check"
+    flags = ["-std=c++17", "-O1", "-Wall", "-Wextra", "-Werror"]
+    cmd = [_cxx(), *flags, "-I", str(source_root / "cpp"), str(src), "-o", str(exe)]
+    subprocess.run(cmd, check=True)
+    lines = subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout
+    lines = lines.splitlines()
+    first = lines[0].split()
+    assert first[:2] == ["1", "-1"]
+    np.testing.assert_allclose([float(v) for v in first[2:]], 1.0, rtol=1e-14)
+    assert lines[1] == "0 4 0"  # the last pivot of the path Laplacian is exactly zero
+    assert "without a successful factor()" in lines[2]

@@ -3,7 +3,7 @@
 // Python-facing wrapper: truss/dynamics/_fast.py (validation with ParameterError, unit
 // conversion, initial states). Errors: std::invalid_argument -> ValueError for bad input,
 // std::runtime_error -> RuntimeError for integration failures (step-size underflow, too many
-// steps). Natural time throughout (see protocol.h).
+// steps, a root of the dense output not located). Natural time throughout (see protocol.h).
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/string.h>

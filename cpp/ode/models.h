@@ -3,7 +3,8 @@
 //
 // Reduced models ("linear", "quartic"): states (psi_s, psi_a, dpsi_s, dpsi_a), derivatives with
 // respect to natural time; parameters (mu, dalpha, beta, l0c).
-// A generated header that is not present yet is simply not compiled in (models() lists what is).
+// The three generated models are always compiled in: a missing header is a build error
+// (CMakeLists.txt names it); regenerate cpp/generated/*.h with `python -m truss.codegen`.
 #pragma once
 
 #include <cmath>
@@ -11,20 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "test_models.h"
-
-#if __has_include("generated/linear.h")
-#include "generated/linear.h"
-#define VMT_HAVE_LINEAR 1
-#endif
-#if __has_include("generated/quartic.h")
-#include "generated/quartic.h"
-#define VMT_HAVE_QUARTIC 1
-#endif
-#if __has_include("generated/exact.h")
 #include "generated/exact.h"
-#define VMT_HAVE_EXACT 1
-#endif
+#include "generated/linear.h"
+#include "generated/quartic.h"
+#include "test_models.h"
 
 namespace vmt::ode {
 
@@ -38,37 +29,32 @@ struct ReducedObserve {
   }
 };
 
-#ifdef VMT_HAVE_LINEAR
 struct Linear : ReducedObserve {
-  static constexpr int N = vmt_linear_nstate, NP = vmt_linear_nparam;
+  static constexpr int N = gen::linear::nstate, NP = gen::linear::nparam;
   static_assert(N == 4, "the linear model must have the states (psi_s, psi_a, dpsi_s, dpsi_a)");
   static void rhs(double t, const double* y, const double* p, double* d) {
-    vmt_linear_rhs(t, y, p, d);
+    gen::linear::rhs(t, y, p, d);
   }
 };
-#endif
 
-#ifdef VMT_HAVE_QUARTIC
 struct Quartic : ReducedObserve {
-  static constexpr int N = vmt_quartic_nstate, NP = vmt_quartic_nparam;
+  static constexpr int N = gen::quartic::nstate, NP = gen::quartic::nparam;
   static_assert(N == 4, "the quartic model must have the states (psi_s, psi_a, dpsi_s, dpsi_a)");
   static void rhs(double t, const double* y, const double* p, double* d) {
-    vmt_quartic_rhs(t, y, p, d);
+    gen::quartic::rhs(t, y, p, d);
   }
 };
-#endif
 
-#ifdef VMT_HAVE_EXACT
 // Exact finite-alpha truss in the masses' coordinates (x_l, y_l, x_r, y_r and their rates, in
 // units of l0, natural time); parameters (mu, dalpha, alpha, beta, l0c). The observables mirror
 // truss._generated.exact.to_reduced (tested against it): theta = atan2(y, x) for each side
 // spring, psi_S = (theta_L + theta_R)/(2 alpha), psi_A = (theta_L - theta_R)/alpha, and their
 // time derivatives d theta/dt = (x dy/dt - y dx/dt)/(x^2 + y^2).
 struct Exact {
-  static constexpr int N = vmt_exact_nstate, NP = vmt_exact_nparam;
+  static constexpr int N = gen::exact::nstate, NP = gen::exact::nparam;
   static_assert(N == 8 && NP == 5, "exact model: 8 states, parameters (mu, dalpha, alpha, ...)");
   static void rhs(double t, const double* y, const double* p, double* d) {
-    vmt_exact_rhs(t, y, p, d);
+    gen::exact::rhs(t, y, p, d);
   }
   static void observe(const double* y, const double* p, double* obs) {
     const double alpha = p[2];
@@ -81,7 +67,6 @@ struct Exact {
     obs[3] = (dth_l - dth_r) / alpha;
   }
 };
-#endif
 
 template <class M>
 struct Tag {
@@ -91,33 +76,15 @@ struct Tag {
 // Calls fn(Tag<Model>{}) for the model called `name`; throws std::invalid_argument otherwise.
 template <class Fn>
 decltype(auto) visit_model(const std::string& name, Fn&& fn) {
-#ifdef VMT_HAVE_LINEAR
   if (name == "linear") return fn(Tag<Linear>{});
-#endif
-#ifdef VMT_HAVE_QUARTIC
   if (name == "quartic") return fn(Tag<Quartic>{});
-#endif
-#ifdef VMT_HAVE_EXACT
   if (name == "exact") return fn(Tag<Exact>{});
-#endif
   if (name == "test-forced") return fn(Tag<testing::Forced>{});
-  throw std::invalid_argument("unknown or not compiled-in model " + name +
-                              " (see _odecore.models())");
+  throw std::invalid_argument("unknown model " + name + " (see _odecore.models())");
 }
 
 inline std::vector<std::string> model_names() {
-  std::vector<std::string> out;
-#ifdef VMT_HAVE_LINEAR
-  out.emplace_back("linear");
-#endif
-#ifdef VMT_HAVE_QUARTIC
-  out.emplace_back("quartic");
-#endif
-#ifdef VMT_HAVE_EXACT
-  out.emplace_back("exact");
-#endif
-  out.emplace_back("test-forced");
-  return out;
+  return {"linear", "quartic", "exact", "test-forced"};
 }
 
 }  // namespace vmt::ode

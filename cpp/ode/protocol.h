@@ -120,6 +120,19 @@ inline std::string fmt(double x) {
   return s.str();
 }
 
+// The root of a converged brent_root; otherwise std::runtime_error (-> RuntimeError) naming
+// what was being located and where.
+inline double checked_root(const RootResult& r, const char* what, double lo, double hi) {
+  if (r.converged()) return r.x;
+  const std::string why = r.status == RootStatus::not_finite
+                              ? "the dense output gave a non-finite value"
+                              : "no convergence after " + std::to_string(r.iterations) +
+                                    " iterations";
+  throw std::runtime_error(std::string("root finder failed locating ") + what + " in [" +
+                           fmt(lo) + ", " + fmt(hi) + "] (natural time): " + why +
+                           " (last iterate t = " + fmt(r.x) + ")");
+}
+
 // Checks of the inputs that do not depend on the model (std::invalid_argument -> ValueError).
 inline void validate(const RunConfig& c) {
   auto bad = [](const std::string& what, double v) {
@@ -222,7 +235,8 @@ class ProtocolRun {
       if (!r.snapped && obs_old[0] < 0.0 && obs_new[0] >= 0.0) {
         ode.prepare_dense();
         auto g = [&](double t) { return observe_interp(ode, t, 0); };
-        const double ts = brent_root(g, ta, tb, obs_old[0], obs_new[0]);
+        const double ts = checked_root(brent_root(g, ta, tb, obs_old[0], obs_new[0]),
+                                       "the snap (psi_S = 0)", ta, tb);
         r.snapped = true;
         r.t_snap = ts;
         r.mu_snap = pr.mu(ts);
@@ -259,7 +273,8 @@ class ProtocolRun {
           } else if (obs_lo[3] != 0.0 && (obs_lo[3] < 0.0) != (obs_hi[3] < 0.0)) {
             ode.prepare_dense();
             auto g = [&](double t) { return observe_interp(ode, t, 3); };
-            const double te = brent_root(g, lo, hi, obs_lo[3], obs_hi[3]);
+            const double te = checked_root(brent_root(g, lo, hi, obs_lo[3], obs_hi[3]),
+                                           "an extremum of psi_A (dpsi_A/dt = 0)", lo, hi);
             double o[4];
             observe_interp_all(ode, te, o);
             consider_psi_a(r, te, o[1]);
@@ -273,7 +288,8 @@ class ProtocolRun {
               observe_interp_all(ode, t, o);
               return dfdt(t, o);
             };
-            const double te = brent_root(g, lo, hi, da, dc);
+            const double te = checked_root(brent_root(g, lo, hi, da, dc),
+                                           "a minimum of f (df/dt = 0)", lo, hi);
             double o[4];
             observe_interp_all(ode, te, o);
             consider_f(r, te, o);

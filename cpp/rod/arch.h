@@ -22,9 +22,10 @@
 #include <vector>
 
 #include "banded.h"
+#include "common/constants.h"
 #include "rod.h"
 
-namespace vmt_rod {
+namespace vmt::rod {
 
 // ---------------------------------------------------------------- shallow-arch closed forms
 // Symmetric equilibria of the inextensible shallow clamped arch, w'''' + tau^2 w'' = 0 on
@@ -38,7 +39,7 @@ inline double shallow_mu(double tau) {
 
 // tau at the fold (minimum of mu on the inverted branch tau in (2 pi, 4 pi)), golden section.
 inline double shallow_fold_tau() {
-  double a = 2 * M_PI + 0.5, b = 4 * M_PI - 0.5;
+  double a = 2 * pi + 0.5, b = 4 * pi - 0.5;
   const double g = 0.5 * (std::sqrt(5.0) - 1.0);
   double c = b - g * (b - a), d = a + g * (b - a);
   for (int it = 0; it < 200; ++it) {
@@ -62,7 +63,7 @@ inline double shallow_inverted_tau(double mu) {
        << " (shallow-arch value), to start from an inverted equilibrium (got " << mu << ")";
     throw std::invalid_argument(os.str());
   }
-  double lo = 2 * M_PI + 1e-9, hi = tf;  // mu decreasing on (2 pi, tau_fold)
+  double lo = 2 * pi + 1e-9, hi = tf;  // mu decreasing on (2 pi, tau_fold)
   for (int it = 0; it < 200; ++it) {
     const double m = 0.5 * (lo + hi);
     if (shallow_mu(m) > mu)
@@ -74,6 +75,11 @@ inline double shallow_inverted_tau(double mu) {
 }
 
 // ---------------------------------------------------------------- configuration and result
+// The integer codes of ArchConfig's protocol, scheme and branch (as set from Python).
+enum class Loading : int { symmetric = 0, right_end = 1, left_end = 2 };
+enum class Scheme : int { newmark = 0, implicit_euler = 1 };
+enum class Branch : int { inverted = 0, natural = 1 };
+
 struct ArchConfig {
   int n_nodes = 101;
   double extensibility = 1e-7;  // B / (EA L^2)
@@ -82,14 +88,14 @@ struct ArchConfig {
   double mu0 = 0.35;            // initial end-shortening / (alpha^2 L)
   double rate = 0.1;            // |dmu/dt| in units of 1/t_star (> 0)
   double t_star = 0.108;        // time unit of the rate, in L^2 sqrt(rhoA/B)
-  int protocol = 0;             // 0: both ends move at half speed; 1: right end moves; 2: left end moves
+  int protocol = 0;             // Loading: 0 both ends at half speed; 1 right end moves; 2 left end moves
   double t_hold = 0.0;          // ends held fixed at mu0 for 0 <= t < t_hold, unloading afterwards
   double t_ramp = 0.0;          // smooth start of the end speed over t_ramp (0: sudden start from rest)
   double force = 0.0;           // horizontal body force per unit length (B/L^3), +x
   double force_start = 0.0;     // pulse on for force_start < t <= force_start + force_duration
   double force_duration = 0.0;
   double damping = 0.0;         // viscous force -damping * rhoA * velocity (1/time)
-  int scheme = 0;               // 0: Newmark (beta 1/4, gamma 1/2); 1: implicit Euler
+  int scheme = 0;               // Scheme: 0 Newmark (beta 1/4, gamma 1/2); 1 implicit Euler
   double dt = 1e-3;             // nominal time step
   double t_end = 1.0;           // end of the run (hard limit)
   double t_after_snap = -1.0;   // stop this long after the snap (< 0: run to t_end)
@@ -101,7 +107,7 @@ struct ArchConfig {
   int record_every = 1;
   std::vector<double> shape_times;
   std::vector<double> v0;       // optional initial velocity of the free dofs (empty: at rest)
-  int branch = 0;               // initial equilibrium: 0 inverted (h < 0), 1 natural (h > 0)
+  int branch = 0;               // Branch of the start: 0 inverted (h < 0), 1 natural (h > 0)
 };
 
 struct ArchResult {
@@ -127,11 +133,11 @@ inline void check_config(const ArchConfig& c) {
   auto fin = [](double v) { return std::isfinite(v); };
   if (c.n_nodes < 5 || c.n_nodes % 2 == 0) bad("n_nodes must be an odd integer >= 5", c.n_nodes);
   if (!(c.extensibility > 0) || !fin(c.extensibility)) bad("extensibility must be a finite number > 0", c.extensibility);
-  if (!(c.alpha > 0 && c.alpha < M_PI / 2)) bad("alpha must be a clamp angle in (0, pi/2) rad", c.alpha);
+  if (!(c.alpha > 0 && c.alpha < pi / 2)) bad("alpha must be a clamp angle in (0, pi/2) rad", c.alpha);
   if (!fin(c.dalpha)) bad("dalpha must be finite", c.dalpha);
   const double al = c.alpha * (1 + 0.5 * c.dalpha), ar = c.alpha * (1 - 0.5 * c.dalpha);
-  if (!(al > 0 && al < M_PI / 2)) bad("left clamp angle alpha (1 + dalpha/2) must lie in (0, pi/2) rad", al);
-  if (!(ar > 0 && ar < M_PI / 2)) bad("right clamp angle alpha (1 - dalpha/2) must lie in (0, pi/2) rad", ar);
+  if (!(al > 0 && al < pi / 2)) bad("left clamp angle alpha (1 + dalpha/2) must lie in (0, pi/2) rad", al);
+  if (!(ar > 0 && ar < pi / 2)) bad("right clamp angle alpha (1 - dalpha/2) must lie in (0, pi/2) rad", ar);
   if (!(c.mu0 > 0) || !fin(c.mu0)) bad("mu0 must be a finite number > 0", c.mu0);
   if (!(c.alpha * c.alpha * c.mu0 < 0.5)) bad("end-shortening alpha^2 mu0 must be < 0.5 L", c.alpha * c.alpha * c.mu0);
   if (!(c.rate > 0) || !fin(c.rate)) bad("rate |dmu/dt| must be a finite number > 0 (per t_star)", c.rate);
@@ -156,6 +162,42 @@ inline void check_config(const ArchConfig& c) {
     if (!(s >= 0) || !fin(s)) bad("shape_times must be finite and >= 0", s);
 }
 
+// "<what> (pivot p in column k of the banded LU)" for a failed BandMatrix::factor().
+inline std::string lu_failure(const std::string& what, const LuStatus& lu) {
+  std::ostringstream os;
+  os << what << " (zero or non-finite pivot " << lu.pivot << " in column " << lu.column
+     << " of the banded LU)";
+  return os.str();
+}
+
+// Outcome of one implicit time step (Arch::step); anything but converged rejects the step.
+enum class StepStatus {
+  converged,
+  kinked,             // a turning angle reached 0.95 pi during the Newton iteration
+  singular_jacobian,  // the banded LU of the Newton matrix met a zero or non-finite pivot
+  not_finite,         // a non-finite Newton correction
+  not_converging,     // the corrections stopped decreasing quadratically
+  max_iterations,     // not converged within max_newton iterations
+};
+
+inline const char* describe(StepStatus s) {
+  switch (s) {
+    case StepStatus::converged:
+      return "converged";
+    case StepStatus::kinked:
+      return "kinked configuration (a turning angle reached 0.95 pi)";
+    case StepStatus::singular_jacobian:
+      return "singular Newton matrix (zero or non-finite pivot in its banded LU)";
+    case StepStatus::not_finite:
+      return "non-finite Newton correction";
+    case StepStatus::not_converging:
+      return "Newton corrections stopped decreasing quadratically";
+    case StepStatus::max_iterations:
+      return "max_newton iterations reached";
+  }
+  return "unknown";
+}
+
 // ---------------------------------------------------------------- the arch
 class Arch {
  public:
@@ -168,6 +210,11 @@ class Arch {
 
   const Rod& rod() const { return rod_; }
   int ndof() const { return n_; }
+
+  // The integer codes of the configuration as enums (check_config has validated them).
+  Loading loading() const { return static_cast<Loading>(cfg_.protocol); }
+  Scheme scheme() const { return static_cast<Scheme>(cfg_.scheme); }
+  Branch branch() const { return static_cast<Branch>(cfg_.branch); }
 
   // End-shortening history: mu(t) = mu0 - (rate / t_star) * g(t), g = t or the smooth ramp.
   double mu_at(double t) const {
@@ -188,13 +235,17 @@ class Arch {
   void set_ends_for_mu(double mu) {
     const double dL = cfg_.alpha * cfg_.alpha * mu;
     double xl = 0.0, xr = 1.0;
-    if (cfg_.protocol == 0) {
-      xl = 0.5 * dL;
-      xr = 1.0 - 0.5 * dL;
-    } else if (cfg_.protocol == 1) {
-      xr = 1.0 - dL;
-    } else {
-      xl = dL;
+    switch (loading()) {
+      case Loading::symmetric:
+        xl = 0.5 * dL;
+        xr = 1.0 - 0.5 * dL;
+        break;
+      case Loading::right_end:
+        xr = 1.0 - dL;
+        break;
+      case Loading::left_end:
+        xl = dL;
+        break;
     }
     rod_.set_ends(xl, 0.0, xr, 0.0);
   }
@@ -238,7 +289,7 @@ class Arch {
     set_ends_for_mu(mu);
     if (!(mu > 1.0 / 6.0 + 1e-9))
       throw std::invalid_argument("the natural-state initial guess needs mu > 1/6 (compressed natural branch)");
-    double lo = 1e-6, hi = 2 * M_PI - 1e-9;  // mu increasing on (0, 2 pi)
+    double lo = 1e-6, hi = 2 * pi - 1e-9;  // mu increasing on (0, 2 pi)
     for (int it = 0; it < 200; ++it) {
       const double m = 0.5 * (lo + hi);
       if (shallow_mu(m) < mu)
@@ -260,8 +311,9 @@ class Arch {
   }
 
   // Newton on grad E(q) = 0 at the current ends, with backtracking on |grad E|.
-  // Returns the final |grad E|_inf; iterations in *iters. Throws if it does not converge.
-  double static_solve(std::vector<double>& q, int* iters = nullptr, int max_iter = 100) {
+  // Returns the final |grad E|_inf; iterations in *iters. Throws std::runtime_error if it does
+  // not converge (a kink or a singular Hessian included).
+  [[nodiscard]] double static_solve(std::vector<double>& q, int* iters = nullptr, int max_iter = 100) {
     std::vector<double> g(n_), dq(n_), qt(n_), gt(n_);
     BandMatrix A(n_, KD, KD);
     if (!rod_.gradient(q.data(), g.data())) throw std::runtime_error("static solve: kinked initial guess");
@@ -269,8 +321,10 @@ class Arch {
     int it = 0;
     for (; it < max_iter; ++it) {
       A.zero();
-      rod_.hessian(q.data(), [&](int i, int j, double v) { A.add(i, j, v); });
-      if (!A.factor()) throw std::runtime_error("static solve: singular Hessian");
+      if (!rod_.hessian(q.data(), [&](int i, int j, double v) { A.add(i, j, v); }))
+        throw std::runtime_error("static solve: kinked configuration (a turning angle reached 0.95 pi)");
+      const LuStatus lu = A.factor();
+      if (!lu.ok) throw std::runtime_error(lu_failure("static solve: singular Hessian", lu));
       for (int j = 0; j < n_; ++j) dq[j] = -g[j];
       A.solve(dq.data());
       double lam = 1.0, rt = 0.0;
@@ -313,8 +367,9 @@ class Arch {
     return cfg_.static_tol + 64.0 * std::numeric_limits<double>::epsilon() * rod_.EA() / rod_.ell();
   }
 
-  // Number of negative eigenvalues of the static Hessian at q (-1 if undetermined).
-  int negative_count(const std::vector<double>& q) const {
+  // Number of negative eigenvalues of the static Hessian at q (-1 if undetermined: a kink, or a
+  // zero pivot in its LDL^T).
+  [[nodiscard]] int negative_count(const std::vector<double>& q) const {
     std::vector<double> ab;
     if (!rod_.hessian_upper_band(q.data(), ab)) return -1;
     return band_negative_count(ab, n_, KD);
@@ -328,7 +383,7 @@ class Arch {
 
   // The inverted equilibrium at mu0 (throws with a message if it does not exist or is unstable).
   std::vector<double> prepare_inverted(ArchResult& res) {
-    if (cfg_.branch == 1) {
+    if (branch() == Branch::natural) {
       std::vector<double> q = natural_guess(cfg_.mu0);
       int its = 0;
       res.static_residual = static_solve(q, &its);
@@ -351,7 +406,7 @@ class Arch {
         cfg_.dalpha = 0.0;
         q = inverted_guess(cfg_.mu0);
         cfg_.dalpha = keep;
-        static_solve(q, &its);
+        res.static_residual = static_solve(q, &its);
         const int nsub = 16;
         for (int k = 1; k <= nsub; ++k) {
           const double f = static_cast<double>(k) / nsub;
@@ -377,6 +432,13 @@ class Arch {
       throw std::invalid_argument(os.str());
     }
     const int neg = negative_count(q);
+    if (neg < 0) {
+      std::ostringstream os;
+      os << "the stability of the inverted equilibrium at mu0 = " << cfg_.mu0
+         << " is undetermined (a zero pivot in the LDL^T factorisation of its Hessian: mu0 is at a "
+            "bifurcation); move mu0 off it";
+      throw std::invalid_argument(os.str());
+    }
     if (neg != 0) {
       std::ostringstream os;
       os << "the inverted equilibrium at mu0 = " << cfg_.mu0 << " is not stable (" << neg
@@ -388,12 +450,13 @@ class Arch {
     return q;
   }
 
-  // One implicit step from (q, v, a) at t to t + dt; returns false on Newton failure.
-  bool step(const std::vector<double>& q0, const std::vector<double>& v0, const std::vector<double>& a0,
-            double t, double dt, std::vector<double>& q, std::vector<double>& v, std::vector<double>& a,
-            long& newton_its) {
+  // One implicit step from (q, v, a) at t to t + dt; anything but StepStatus::converged is a
+  // Newton failure (q, v, a are then meaningless).
+  [[nodiscard]] StepStatus step(const std::vector<double>& q0, const std::vector<double>& v0,
+                                const std::vector<double>& a0, double t, double dt, std::vector<double>& q,
+                                std::vector<double>& v, std::vector<double>& a, long& newton_its) {
     const double m = rod_.node_mass(), c = cfg_.damping;
-    const bool nm = cfg_.scheme == 0;
+    const bool nm = scheme() == Scheme::newmark;
     set_ends_for_mu(mu_at(t + dt));
     const double f = body_force(t + dt) * rod_.ell();  // nodal force (Voronoi length ell)
     // predictor: constant acceleration
@@ -416,13 +479,14 @@ class Arch {
           a[j] = (v[j] - v0[j]) / dt;
         }
       }
-      if (!rod_.gradient(q.data(), g.data())) return false;
+      if (!rod_.gradient(q.data(), g.data())) return StepStatus::kinked;
       for (int j = 0; j < n_; ++j) r[j] = -(m * a[j] + g[j] + c * m * v[j] - ((j % 2 == 0) ? f : 0.0));
       J_.zero();
       const double diag = m * (ca + c * cv);
       for (int j = 0; j < n_; ++j) J_.add(j, j, diag);
-      if (!rod_.hessian(q.data(), [&](int i, int k, double val) { J_.add(i, k, val); })) return false;
-      if (!J_.factor()) return false;
+      if (!rod_.hessian(q.data(), [&](int i, int k, double val) { J_.add(i, k, val); }))
+        return StepStatus::kinked;
+      if (!J_.factor().ok) return StepStatus::singular_jacobian;
       J_.solve(r.data());
       double dn = 0.0, inc = 0.0;
       for (int j = 0; j < n_; ++j) {
@@ -430,7 +494,7 @@ class Arch {
         dn = std::max(dn, std::fabs(r[j]));
         inc = std::max(inc, std::fabs(q[j] - q0[j]));
       }
-      if (!std::isfinite(dn)) return false;
+      if (!std::isfinite(dn)) return StepStatus::not_finite;
       // converged; or stagnating at the round-off floor (|dq| no longer halves but is below
       // 1e3 newton_atol): accept as well
       const bool stagnant = it >= 2 && dn > 0.5 * prev && dn < 1e3 * cfg_.newton_atol;
@@ -444,12 +508,12 @@ class Arch {
             a[j] = (v[j] - v0[j]) / dt;
           }
         }
-        return true;
+        return StepStatus::converged;
       }
-      if (it >= 3 && dn > 0.5 * prev) return false;  // not converging quadratically: reject
+      if (it >= 3 && dn > 0.5 * prev) return StepStatus::not_converging;  // reject
       prev = dn;
     }
-    return false;
+    return StepStatus::max_iterations;
   }
 
   // Acceleration from the equation of motion at (q, v, t) (used for a_0).
@@ -464,7 +528,12 @@ class Arch {
   void record(ArchResult& res, const std::vector<double>& q, const std::vector<double>& v, double t, double work) {
     set_ends_for_mu(mu_at(t));
     Energies e;
-    rod_.energy(q.data(), e);
+    if (!rod_.energy(q.data(), e)) {
+      std::ostringstream os;
+      os << "energy undefined at t = " << t << " (mu = " << mu_at(t)
+         << "): kinked configuration (a turning angle reached 0.95 pi) or a non-finite energy";
+      throw std::runtime_error(os.str());
+    }
     double ek = 0.0;
     for (int j = 0; j < n_; ++j) ek += 0.5 * rod_.node_mass() * v[j] * v[j];
     double th, h;
@@ -539,12 +608,14 @@ class Arch {
       double h = target - t;
       int halvings = 0;
       while (true) {
-        if (step(q, v, a, t, h, qn, vn, an, res.newton_iterations)) break;
+        const StepStatus st = step(q, v, a, t, h, qn, vn, an, res.newton_iterations);
+        if (st == StepStatus::converged) break;
         ++res.rejected;
         if (++halvings > cfg_.max_halvings) {
           std::ostringstream os;
           os << "time step failed: Newton did not converge at t = " << t << " (mu = " << mu_at(t)
-             << ") even with dt = " << h << " after " << cfg_.max_halvings << " halvings";
+             << ") even with dt = " << h << " after " << cfg_.max_halvings
+             << " halvings (last attempt: " << describe(st) << ")";
           throw std::runtime_error(os.str());
         }
         h *= 0.5;
@@ -592,4 +663,4 @@ class Arch {
   std::vector<double> g_, r_;
 };
 
-}  // namespace vmt_rod
+}  // namespace vmt::rod

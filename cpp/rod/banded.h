@@ -10,7 +10,14 @@
 #include <stdexcept>
 #include <vector>
 
-namespace vmt_rod {
+namespace vmt::rod {
+
+// Outcome of BandMatrix::factor(): success, or the first column without a usable pivot.
+struct [[nodiscard]] LuStatus {
+  bool ok = true;
+  int column = -1;     // first column whose pivot is zero or not finite (ok == false)
+  double pivot = 0.0;  // the largest candidate |a_ik| in that column
+};
 
 // Square n x n matrix with kl sub- and ku super-diagonals. Row-major band storage with room
 // for the fill-in of partial pivoting: row i holds columns j in [i - kl, i + ku + kl].
@@ -26,8 +33,12 @@ class BandMatrix {
     w_ = 2 * kl + ku + 1;
     a_.assign(static_cast<std::size_t>(n) * w_, 0.0);
     piv_.assign(n, 0);
+    factored_ = false;
   }
-  void zero() { std::fill(a_.begin(), a_.end(), 0.0); }
+  void zero() {
+    std::fill(a_.begin(), a_.end(), 0.0);
+    factored_ = false;
+  }
 
   int n() const { return n_; }
   int kl() const { return kl_; }
@@ -38,10 +49,15 @@ class BandMatrix {
   double at(int i, int j) const { return a_[static_cast<std::size_t>(i) * w_ + (j - i + kl_)]; }
   bool in_band(int i, int j) const { return j - i >= -kl_ && j - i <= ku_; }
 
-  void add(int i, int j, double v) { at(i, j) += v; }
+  void add(int i, int j, double v) {
+    at(i, j) += v;
+    factored_ = false;
+  }
 
-  // In-place LU with partial pivoting. Returns false if a pivot is exactly zero or not finite.
-  bool factor() {
+  // In-place LU with partial pivoting. Fails (ok == false) if a pivot is exactly zero or not
+  // finite; solve() may then not be called until a later factor() succeeds.
+  LuStatus factor() {
+    factored_ = false;
     const int n = n_;
     for (int k = 0; k < n; ++k) {
       const int last = std::min(n - 1, k + kl_);
@@ -55,7 +71,7 @@ class BandMatrix {
         }
       }
       piv_[k] = p;
-      if (!(best > 0.0) || !std::isfinite(best)) return false;
+      if (!(best > 0.0) || !std::isfinite(best)) return LuStatus{false, k, best};
       const int jmax = std::min(n - 1, k + ku_ + kl_);
       if (p != k) {
         for (int j = k; j <= jmax; ++j) std::swap(at(k, j), at(p, j));
@@ -69,11 +85,13 @@ class BandMatrix {
         }
       }
     }
-    return true;
+    factored_ = true;
+    return LuStatus{};
   }
 
-  // Solve A x = b in place after factor().
+  // Solve A x = b in place after a successful factor() (std::logic_error otherwise).
   void solve(double* b) const {
+    if (!factored_) throw std::logic_error("BandMatrix::solve called without a successful factor()");
     const int n = n_;
     for (int k = 0; k < n; ++k) {
       const int p = piv_[k];
@@ -93,13 +111,15 @@ class BandMatrix {
   int n_ = 0, kl_ = 0, ku_ = 0, w_ = 1;
   std::vector<double> a_;
   std::vector<int> piv_;
+  bool factored_ = false;  // a_ holds the LU factors of a successful factor()
 };
 
 // Number of negative eigenvalues of a symmetric band matrix given by its upper band in LAPACK /
-// scipy.linalg.eig_banded order (ab[(kd - d) * n + j] = A(j - d, j), d = 0..kd), from LDL^T without pivoting. Returns -1 if a pivot
-// vanishes (the count is then undetermined). Used to certify that an equilibrium is a local
-// minimum (no negative pivot <=> positive definite).
-inline int band_negative_count(const std::vector<double>& ab, int n, int kd) {
+// scipy.linalg.eig_banded order (ab[(kd - d) * n + j] = A(j - d, j), d = 0..kd), from LDL^T
+// without pivoting. Returns -1 if a pivot vanishes or is not finite (the count is then
+// undetermined). Used to certify that an equilibrium is a local minimum (no negative pivot <=>
+// positive definite).
+[[nodiscard]] inline int band_negative_count(const std::vector<double>& ab, int n, int kd) {
   // Work on a dense band copy: L(i, j) for i - j <= kd stored in lower form.
   std::vector<double> lo(static_cast<std::size_t>(n) * (kd + 1), 0.0);
   auto L = [&](int i, int j) -> double& { return lo[static_cast<std::size_t>(j) * (kd + 1) + (i - j)]; };
@@ -122,4 +142,4 @@ inline int band_negative_count(const std::vector<double>& ab, int n, int kd) {
   return neg;
 }
 
-}  // namespace vmt_rod
+}  // namespace vmt::rod

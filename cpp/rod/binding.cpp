@@ -18,10 +18,11 @@
 
 namespace nb = nanobind;
 using namespace nb::literals;
-using vmt_rod::Arch;
-using vmt_rod::ArchConfig;
-using vmt_rod::ArchResult;
-using vmt_rod::Rod;
+using vmt::rod::Arch;
+using vmt::rod::ArchConfig;
+using vmt::rod::ArchResult;
+using vmt::rod::Branch;
+using vmt::rod::Rod;
 
 namespace {
 
@@ -75,7 +76,7 @@ nb::dict result_dict(ArchResult&& r, int n_nodes) {
 NB_MODULE(_rodcore, m) {
   m.doc() = "Planar discrete elastic rod (Bergou et al.) for the clamped snapping arch; "
             "nondimensional units L = B = rhoA = 1.";
-  m.attr("KD") = vmt_rod::KD;
+  m.attr("KD") = vmt::rod::KD;
   m.def("abi_version", []() { return 2; });
 
   nb::class_<Rod>(m, "Rod",
@@ -91,7 +92,7 @@ NB_MODULE(_rodcore, m) {
       .def(
           "energy",
           [](const Rod& r, In1 q) {
-            vmt_rod::Energies e;
+            vmt::rod::Energies e;
             if (!r.energy(checked(q, r), e)) throw std::runtime_error("kinked configuration (turning angle ~ pi)");
             return std::make_pair(e.bending, e.stretching);
           },
@@ -110,7 +111,7 @@ NB_MODULE(_rodcore, m) {
           [](const Rod& r, In1 q) {
             std::vector<double> ab;
             if (!r.hessian_upper_band(checked(q, r), ab)) throw std::runtime_error("kinked configuration");
-            return to_numpy(std::move(ab), {static_cast<size_t>(vmt_rod::KD + 1), static_cast<size_t>(r.ndof())});
+            return to_numpy(std::move(ab), {static_cast<size_t>(vmt::rod::KD + 1), static_cast<size_t>(r.ndof())});
           },
           "q"_a, "Upper band (scipy.linalg.eig_banded order), shape (KD + 1, ndof).")
       .def(
@@ -178,7 +179,8 @@ NB_MODULE(_rodcore, m) {
           q = arch.prepare_inverted(r);
           arch.set_ends_for_mu(cfg.mu0);
           neg = arch.negative_count(q);
-          arch.rod().hessian_upper_band(q.data(), ab);
+          if (!arch.rod().hessian_upper_band(q.data(), ab))
+            throw std::runtime_error("kinked equilibrium configuration: its Hessian is undefined");
           xl = arch.rod().x_left();
           xr = arch.rod().x_right();
           r.q0.resize(2 * cfg.n_nodes);
@@ -188,7 +190,7 @@ NB_MODULE(_rodcore, m) {
         nb::dict d;
         d["q"] = to_numpy(std::move(q), {n});
         d["positions"] = to_numpy(std::move(r.q0), {static_cast<size_t>(cfg.n_nodes), 2});
-        d["hessian_band"] = to_numpy(std::move(ab), {static_cast<size_t>(vmt_rod::KD + 1), n});
+        d["hessian_band"] = to_numpy(std::move(ab), {static_cast<size_t>(vmt::rod::KD + 1), n});
         d["negative_eigenvalues"] = neg;
         d["residual"] = r.static_residual;
         d["iterations"] = r.static_iterations;
@@ -198,7 +200,9 @@ NB_MODULE(_rodcore, m) {
         d["x_right"] = xr;
         return d;
       },
-      "config"_a, "Static equilibrium at mu0 on config.branch (0 inverted, 1 natural).");
+      "config"_a,
+      "Static equilibrium at mu0 on config.branch (0 inverted, 1 natural); "
+      "negative_eigenvalues is -1 where the inertia is undetermined (a zero LDL^T pivot).");
 
   m.def(
       "equilibrium_path",
@@ -220,7 +224,7 @@ NB_MODULE(_rodcore, m) {
             if (q_start.size() != n) throw std::invalid_argument("q_start has the wrong length");
             q = q_start;
           } else {
-            q = c.branch == 1 ? arch.natural_guess(mus[0]) : arch.inverted_guess(mus[0]);
+            q = arch.branch() == Branch::natural ? arch.natural_guess(mus[0]) : arch.inverted_guess(mus[0]);
           }
           for (double mu : mus) {
             arch.set_ends_for_mu(mu);
@@ -233,7 +237,8 @@ NB_MODULE(_rodcore, m) {
             }
             double th, h;
             arch.midpoint(trial.data(), th, h);
-            if ((c.branch == 0 && !(h < 0)) || (c.branch == 1 && !(h > 0))) break;
+            const bool natural = arch.branch() == Branch::natural;
+            if ((!natural && !(h < 0)) || (natural && !(h > 0))) break;
             q = trial;
             qs.insert(qs.end(), q.begin(), q.end());
             hs.push_back(h);
@@ -256,6 +261,6 @@ NB_MODULE(_rodcore, m) {
       "config"_a, "mus"_a, "q_start"_a = std::vector<double>{},
       "Continuation of static equilibria in mu (returns the converged prefix).");
 
-  m.def("shallow_mu", &vmt_rod::shallow_mu, "tau"_a);
-  m.def("shallow_fold_tau", &vmt_rod::shallow_fold_tau);
+  m.def("shallow_mu", &vmt::rod::shallow_mu, "tau"_a);
+  m.def("shallow_fold_tau", &vmt::rod::shallow_fold_tau);
 }

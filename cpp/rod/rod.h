@@ -25,8 +25,9 @@
 #include <vector>
 
 #include "banded.h"
+#include "common/constants.h"
 
-namespace vmt_rod {
+namespace vmt::rod {
 
 constexpr int KD = 5;  // half-bandwidth of the Hessian in the dof ordering above
 
@@ -42,7 +43,7 @@ class Rod {
     if (n_nodes < 5) throw std::invalid_argument("n_nodes must be an integer >= 5 (got " + std::to_string(n_nodes) + ")");
     if (!(extensibility > 0.0) || !std::isfinite(extensibility))
       throw std::invalid_argument("extensibility must be a finite number > 0 (got " + std::to_string(extensibility) + ")");
-    if (!(std::fabs(angle_left) < M_PI / 2) || !(std::fabs(angle_right) < M_PI / 2))
+    if (!(std::fabs(angle_left) < pi / 2) || !(std::fabs(angle_right) < pi / 2))
       throw std::invalid_argument("clamp tangent angles must lie in (-pi/2, pi/2)");
     ell_ = 1.0 / (N_ - 1);
     EA_ = 1.0 / extensibility;
@@ -100,8 +101,9 @@ class Rod {
     for (int i = 0; i < N_; ++i) node(q, i + 1, out[2 * i], out[2 * i + 1]);
   }
 
-  // Energies; returns false if a turning angle reaches pi (kappa infinite).
-  bool energy(const double* q, Energies& e) const {
+  // Energies; returns false if a turning angle reaches 0.95 pi (kappa ~ infinite) or an energy
+  // is not finite (e is then incomplete).
+  [[nodiscard]] bool energy(const double* q, Energies& e) const {
     e = Energies{};
     for (int i = 0; i + 1 < N_; ++i) {
       double x0, y0, x1, y1;
@@ -119,7 +121,8 @@ class Rod {
   }
 
   // Discrete curvature 2 tan(phi/2) at node i (signed: positive turning counter-clockwise).
-  bool curvature(const double* q, int i, double& kappa) const {
+  // Returns false if |phi| >= 0.95 pi (a kink).
+  [[nodiscard]] bool curvature(const double* q, int i, double& kappa) const {
     double xa, ya, xb, yb, xc, yc;
     node(q, i, xa, ya);
     node(q, i + 1, xb, yb);
@@ -127,13 +130,13 @@ class Rod {
     const double e0x = xb - xa, e0y = yb - ya, e1x = xc - xb, e1y = yc - yb;
     const double cr = e0x * e1y - e0y * e1x, dt = e0x * e1x + e0y * e1y;
     const double phi = std::atan2(cr, dt);
-    if (!(std::fabs(phi) < 0.95 * M_PI)) return false;
+    if (!(std::fabs(phi) < 0.95 * pi)) return false;
     kappa = 2.0 * std::tan(0.5 * phi);
     return true;
   }
 
   // Gradient of the elastic energy w.r.t. the dofs (size ndof). Returns false on a kink.
-  bool gradient(const double* q, double* g) const {
+  [[nodiscard]] bool gradient(const double* q, double* g) const {
     const int n = ndof();
     for (int j = 0; j < n; ++j) g[j] = 0.0;
     for (int i = 0; i + 1 < N_; ++i) {
@@ -153,7 +156,7 @@ class Rod {
       }
     }
     for (int i = 0; i < N_; ++i) {
-      double loc[6], hloc[36];
+      double loc[6];
       if (!bending_local(q, i, loc, nullptr)) return false;
       for (int a = 0; a < 3; ++a) {
         const int d = dof(i + a);
@@ -161,14 +164,14 @@ class Rod {
         g[d] += loc[2 * a];
         g[d + 1] += loc[2 * a + 1];
       }
-      (void)hloc;
     }
     return true;
   }
 
   // Hessian: calls add(i, j, value) for every (dof i, dof j) contribution, both triangles.
+  // Returns false on a kink (the contributions added so far are then incomplete).
   template <class Add>
-  bool hessian(const double* q, Add&& add) const {
+  [[nodiscard]] bool hessian(const double* q, Add&& add) const {
     for (int i = 0; i + 1 < N_; ++i) {
       double x0, y0, x1, y1;
       node(q, i + 1, x0, y0);
@@ -206,7 +209,8 @@ class Rod {
   }
 
   // Upper band of the Hessian in LAPACK/scipy order: ab[(KD - d) * n + j] = H(j - d, j).
-  bool hessian_upper_band(const double* q, std::vector<double>& ab) const {
+  // Returns false on a kink (ab is then incomplete).
+  [[nodiscard]] bool hessian_upper_band(const double* q, std::vector<double>& ab) const {
     const int n = ndof();
     ab.assign(static_cast<std::size_t>(KD + 1) * n, 0.0);
     return hessian(q, [&](int i, int j, double v) {
@@ -219,7 +223,7 @@ class Rod {
 
   // Local gradient (6) and optionally Hessian (6x6, row-major) of the bending energy at node i
   // w.r.t. (x_{i-1}, y_{i-1}, x_i, y_i, x_{i+1}, y_{i+1}) (extended indices i, i+1, i+2).
-  bool bending_local(const double* q, int i, double* g, double* h) const {
+  [[nodiscard]] bool bending_local(const double* q, int i, double* g, double* h) const {
     double xa, ya, xb, yb, xc, yc;
     node(q, i, xa, ya);
     node(q, i + 1, xb, yb);
@@ -227,7 +231,7 @@ class Rod {
     const double e0x = xb - xa, e0y = yb - ya, e1x = xc - xb, e1y = yc - yb;
     const double cr = e0x * e1y - e0y * e1x, dt = e0x * e1x + e0y * e1y;
     const double phi = std::atan2(cr, dt);
-    if (!(std::fabs(phi) < 0.95 * M_PI)) return false;
+    if (!(std::fabs(phi) < 0.95 * pi)) return false;
     const double kappa = 2.0 * std::tan(0.5 * phi);
     const double w = weight(i);
     const double c1 = 1.0 + 0.25 * kappa * kappa;  // d kappa / d phi
@@ -265,4 +269,4 @@ class Rod {
   double xl_ = 0.0, yl_ = 0.0, xr_ = 1.0, yr_ = 0.0;
 };
 
-}  // namespace vmt_rod
+}  // namespace vmt::rod

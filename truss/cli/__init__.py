@@ -41,13 +41,7 @@ def _build_parser() -> ArgumentParser:
     parser.add_argument("--version", action="version", version=f"vmtruss {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=ArgumentParser)
     for name in _COMMANDS:
-        try:
-            module = importlib.import_module(f"._{name}", __name__)
-        except ModuleNotFoundError as exc:
-            if exc.name == f"{__name__}._{name}":
-                continue
-            raise
-        module.register(sub)
+        importlib.import_module(f"._{name}", __name__).register(sub)
     return parser
 
 

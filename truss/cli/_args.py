@@ -112,14 +112,19 @@ def add_experiment_file(p) -> None:
     )
 
 
-def add_truss_parameters(p) -> None:
-    """``--beta``, ``--l0c`` (dimensionless) and ``--t-osc`` (natural time units)."""
-    p.add_argument("--beta", type=positive("--beta"), default=None, help=f"beta (default {BETA})")
-    p.add_argument("--l0c", type=positive("--l0c"), default=None, help=f"L0C (default {L0C})")
+def add_truss_parameters(p, *, experiment: bool = True) -> None:
+    """``--beta``, ``--l0c`` (dimensionless) and ``--t-osc`` (natural time units).
+
+    With ``experiment=False`` (a command without an experiment) the defaults are the paper's
+    values themselves; otherwise None (see :func:`experiment_from_args`).
+    """
+    beta, l0c, t_osc = (None, None, None) if experiment else (BETA, L0C, T_OSC)
+    p.add_argument("--beta", type=positive("--beta"), default=beta, help=f"beta (default {BETA})")
+    p.add_argument("--l0c", type=positive("--l0c"), default=l0c, help=f"L0C (default {L0C})")
     p.add_argument(
         "--t-osc",
         type=positive("--t-osc"),
-        default=None,
+        default=t_osc,
         help=f"the time unit t_osc in natural time units (default {T_OSC})",
     )
 

@@ -15,7 +15,7 @@ def register(subparsers) -> None:
         "periods of each mode about each state at --mu. Periods are printed in natural time "
         "units (t^ = alpha sqrt(k/m) t) and in units of t_osc.",
     )
-    add_truss_parameters(p)
+    add_truss_parameters(p, experiment=False)
     p.add_argument(
         "--mu",
         type=finite("--mu"),

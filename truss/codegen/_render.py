@@ -219,12 +219,15 @@ def cpp_header(spec: ModelSpec, digest: str) -> str:
         "// Time: natural time t^ = alpha*sqrt(k/m)*t.",
         "// Jacobian: row-major, J[i*n + j] = d rhs_i/d y_j.",
         f"// Energies: dimensionless, in units of {spec.energy_scale}.",
+        f"// C++: namespace vmt::gen::{name} (nstate, nparam, rhs, jac, potential, kinetic).",
         "#pragma once",
         "",
         "#include <cmath>",
         "",
-        f"constexpr int vmt_{name}_nstate = {n};",
-        f"constexpr int vmt_{name}_nparam = {p};",
+        f"namespace vmt::gen::{name} {{",
+        "",
+        f"inline constexpr int nstate = {n};",
+        f"inline constexpr int nparam = {p};",
         "",
     ]
     blocks = (
@@ -245,7 +248,7 @@ def cpp_header(spec: ModelSpec, digest: str) -> str:
     for fname, exprs, sig, target, _ in blocks:
         used = used_names(exprs)
         out += [
-            f"inline void vmt_{name}_{fname}({sig}) {{",
+            f"inline void {fname}({sig}) {{",
             "  (void)t;",
             "  (void)y;",
             "  (void)p;",
@@ -261,7 +264,7 @@ def cpp_header(spec: ModelSpec, digest: str) -> str:
         defs = _locals_used([expr], spec.locals)
         repl, reduced = _cse([expr])
         out += [
-            f"inline double vmt_{name}_{fname}(const double* y, const double* p) {{",
+            f"inline double {fname}(const double* y, const double* p) {{",
             "  (void)y;",
             "  (void)p;",
             *_cxx_unpack(states, "y", used),
@@ -272,6 +275,7 @@ def cpp_header(spec: ModelSpec, digest: str) -> str:
             "}",
             "",
         ]
+    out.append(f"}}  // namespace vmt::gen::{name}")
     return "\n".join(out).rstrip() + "\n"
 
 

@@ -37,7 +37,7 @@ __all__ = [
     "run_fast",
 ]
 
-#: Models the fast path can run when their generated header was compiled in.
+#: Models of the fast path (their generated headers are always compiled in).
 FAST_MODELS: tuple[str, ...] = ("linear", "quartic", "exact")
 
 _LAW = {"rest": "linear", "slow-manifold": "linear", "ramp": "ramp"}
@@ -47,10 +47,11 @@ def _core():
     try:
         from .. import _odecore
     except ImportError as exc:  # pragma: no cover - only without the compiled extension
-        raise ParameterError(
-            f"the compiled fast path truss._odecore is not built ({exc}); use "
-            "method='reference' or build the extension"
-        ) from None
+        raise ImportError(
+            f"the compiled fast path truss._odecore is not built ({exc}): install the package "
+            "with `pip install .`, or build in place with `cmake -S . -B build/dev -G Ninja && "
+            "cmake --build build/dev`; method='reference' does not need it"
+        ) from exc
     return _odecore
 
 
@@ -69,13 +70,10 @@ def _fcoef(beta: float, l0c: float) -> tuple[float, float, float]:
 
 
 def _check_model(model: str) -> str:
+    """The model name, checked against the models compiled into the core (the three generated
+    models are always compiled in; ``test-*`` models exist for the core's own tests)."""
     names = _core().models()
     allowed = tuple(m for m in names if m in FAST_MODELS or m.startswith("test-"))
-    if model in FAST_MODELS and model not in names:
-        raise ParameterError(
-            f"model {model!r} is not compiled into truss._odecore (its generated header "
-            f"cpp/generated/{model}.h was missing at build time; compiled: {available_models()})"
-        )
     return as_choice("model", model, allowed)
 
 
