@@ -15,8 +15,8 @@ from ._constants import PAPER_VALUES, PaperValues
 from ._maxima import Extremum, envelope, phase_optimal_max, temporal_max
 from ._ode import solve_dop853, solve_mpmath
 from ._precision import MIN_DIGITS, cancellation_digits, confirm, working_dps
-from ._report import validate_scene_section, write_report_section
 from ._scaling import CriticalEquation
+from ._section import AsymptoticsStudy, study, validate_scene_section
 from ._series import slow_series, slow_series_coefficients
 from ._solution import (
     BASES,
@@ -29,6 +29,7 @@ from ._solution import (
 from ._study import max_psi_vs_gamma, maxima_vs_tau_i
 
 __all__ = [
+    "AsymptoticsStudy",
     "BASES",
     "CONVENTIONS",
     "CriticalEquation",
@@ -50,8 +51,8 @@ __all__ = [
     "slow_series_coefficients",
     "solve_dop853",
     "solve_mpmath",
+    "study",
     "temporal_max",
     "validate_scene_section",
     "working_dps",
-    "write_report_section",
 ]

@@ -78,13 +78,10 @@ class CriticalEquation:
     @classmethod
     def from_truss(cls, **kwargs) -> CriticalEquation:
         """Compute the critical trajectory with :func:`truss.dynamics.critical_rate` (kwargs
-        are passed on) and build the critical equation from it."""
-        try:
-            from truss.dynamics import critical_rate
-        except ImportError as exc:  # pragma: no cover - depends on part D1 being present
-            raise RuntimeError(
-                "truss.dynamics.critical_rate is not available; pass c explicitly"
-            ) from exc
+        are passed on; its default is the protocol-free ``"adiabatic"`` start) and build the
+        critical equation from it."""
+        from truss.dynamics import critical_rate
+
         return cls.from_critical_rate(critical_rate(**kwargs))
 
     @property

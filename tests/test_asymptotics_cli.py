@@ -72,7 +72,7 @@ def test_validate_scene_section():
 
 
 def test_write_report_section(tmp_path):
-    from asymptotics import write_report_section
+    from truss._job import run_section
 
     cfg = {
         "c_source": "paper",
@@ -81,9 +81,9 @@ def test_write_report_section(tmp_path):
         "gammas": [0.0, 0.5],
         "tau_i": 3.0,
         "tau_i_max": 4.0,
-        "model": {"beta": 0.11, "l0c": 0.655, "t_osc": 9.477},
     }
-    summary = write_report_section(cfg, tmp_path)
+    model = {"beta": 0.11, "l0c": 0.655, "t_osc": 9.477}
+    summary = run_section("asymptotics", cfg, model, tmp_path)
     json.dumps(summary, allow_nan=False)
     for f in summary["files"]:
         assert (tmp_path / f).stat().st_size > 0

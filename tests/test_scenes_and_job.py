@@ -92,12 +92,42 @@ def test_run_writes_a_complete_folder(tmp_path):
     assert listed <= files
     # Nothing but the folder itself is left beside it (no partial directories).
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
-    # A second run replaces the folder that the first one wrote.
-    run_scene(load_scene(path), out)
+    # The numbers are the physics: closed forms in β, L0C (by hand from the printed
+    # coefficients), the paper's t_osc and c, and c = a0 t_osc/√κ with a0 = β/3 per protocol.
+    dyn = summary["sections"]["dynamics"]
+    b, lc = 0.110, 0.655
+    mu_c = lc**2 * (lc + 2) / 16 + 2 * b * (lc**2 + 2 * lc + 2) / (lc * (lc + 2) ** 2)
+    assert dyn["mu_c"] == pytest.approx(mu_c, rel=1e-12)
+    assert dyn["mu_star"] == pytest.approx(
+        (4 * b + 3 * 2 ** (1 / 3) * b ** (2 / 3)) / (2 * (lc + 2)), rel=1e-12
+    )
+    assert dyn["t_osc_computed"] == pytest.approx(9.477, rel=3e-4)
+    assert dyn["c"]["slow-manifold"] == pytest.approx(0.385, rel=0.01)
+    for protocol, c in dyn["c"].items():
+        kappa = dyn["kappa_per_t_osc2"][protocol]
+        assert c == pytest.approx(b / 3 * 9.477 / kappa**0.5, rel=1e-9), protocol
+
+    # A second run replaces the folder that the first one wrote: a file left in it by hand is
+    # gone, the same files are written, the same numbers and tables (only timings differ).
+    (out / "stale.txt").write_text("from before")
+    tables = {p.name: p.read_bytes() for p in out.glob("*.csv")}
+    assert tables
+    again = run_scene(load_scene(path), out)
+    assert {p.name for p in out.iterdir()} == files
+    assert json.loads((out / "summary.json").read_text()) == json.loads(json.dumps(again))
+    assert _without_timings(again) == _without_timings(summary)
+    assert {p.name: p.read_bytes() for p in out.glob("*.csv")} == tables
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["res", "small.toml"]
+
+
+def _without_timings(summary):
+    if isinstance(summary, dict):
+        return {k: _without_timings(v) for k, v in summary.items() if k != "seconds"}
+    return summary
 
 
 def test_failed_run_leaves_nothing(tmp_path, monkeypatch):
-    import truss.dynamics as dyn
+    import truss.report.dynamics as dyn
 
     def boom(config, outdir):
         (outdir / "half.csv").write_text("partial")

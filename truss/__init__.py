@@ -16,6 +16,8 @@ Sub-packages (each re-exports its public API):
     The discrete-elastic-rod model of the arch and the truss-versus-rod check.
 ``truss.scenes``
     TOML scene files of the main job (``vmtruss run``).
+``truss.report``
+    Rendering of computed results: figures, CSV tables, the Markdown report (imports matplotlib).
 ``truss.constants``
     The paper's named constants (``T_OSC = 9.477``, ``T_STAR = 0.108``, β, L0C, μ_c, μ*).
 ``truss.validation``

@@ -1,5 +1,9 @@
 """The main job: run every enabled section of a scene and write one results folder.
 
+Each section is validated and computed by its package (``validate_scene_section`` and ``study``,
+see :data:`truss.scenes.SECTION_PROVIDERS`), which returns data, and rendered by
+:mod:`truss.report` (figures, CSV tables, its part of ``report.md``).
+
 The folder is built under a temporary name beside the target and renamed into place only when
 every section has succeeded, so a failed or interrupted run never leaves a half-written folder.
 An existing folder is replaced only if an earlier ``vmtruss run`` wrote it (it holds a
@@ -16,10 +20,12 @@ import shutil
 import tempfile
 import time
 
-from .validation import ParameterError
+from . import report
+from .report import markdown
 from .scenes import SECTION_PROVIDERS, Scene
+from .validation import ParameterError
 
-__all__ = ["run_scene"]
+__all__ = ["run_scene", "run_section"]
 
 _GENERATOR = "vmtruss"
 
@@ -39,6 +45,31 @@ def _check_target(outdir: pathlib.Path) -> None:
         )
 
 
+def run_section(name: str, table: dict, model: dict, outdir: pathlib.Path) -> dict:
+    """Validate, compute and render one section of a scene into ``outdir``.
+
+    Parameters
+    ----------
+    name : str
+        A section of :data:`truss.scenes.SECTION_PROVIDERS`.
+    table : dict
+        Its scene table (without ``enabled``); missing keys take their defaults.
+    model : dict
+        The scene's validated ``[model]`` table (:attr:`truss.scenes.Scene.model`).
+    outdir : path-like
+        The folder to write the section's files to.
+
+    Returns
+    -------
+    dict
+        The section's JSON-able summary; ``files`` lists the files written.
+    """
+    package = importlib.import_module(SECTION_PROVIDERS[name])
+    config = package.validate_scene_section(table, name)
+    data = package.study(config, model)
+    return report.write_section(name, data, outdir)
+
+
 def run_scene(scene: Scene, outdir: str | os.PathLike, *, progress=None) -> dict:
     """Run the scene's enabled sections and write their results to ``outdir``.
 
@@ -56,33 +87,22 @@ def run_scene(scene: Scene, outdir: str | os.PathLike, *, progress=None) -> dict
     dict
         The summary written to ``outdir/summary.json``.
     """
-    from . import __version__
-
     outdir = pathlib.Path(outdir).resolve()
     _check_target(outdir)
     outdir.parent.mkdir(parents=True, exist_ok=True)
     work = pathlib.Path(tempfile.mkdtemp(prefix=f".{outdir.name}.partial-", dir=outdir.parent))
     try:
-        summary = {
-            "generator": _GENERATOR,
-            "version": __version__,
-            "scene": scene.name,
-            "description": scene.description,
-            "source": str(scene.source) if scene.source else None,
-            "model": scene.model,
-            "sections": {},
-        }
-        report = [f"# vmtruss results: scene `{scene.name}`", "", scene.description, ""]
-        for name, config in scene.sections.items():
+        summary = _summary_head(scene)
+        lines = markdown.report_header(scene.name, scene.description)
+        for name, table in scene.sections.items():
             if progress is not None:
                 progress(name)
-            module = importlib.import_module(SECTION_PROVIDERS[name])
             start = time.perf_counter()
-            result = module.write_report_section({**config, "model": scene.model}, work)
+            result = run_section(name, table, scene.model, work)
             elapsed = time.perf_counter() - start
             summary["sections"][name] = {"seconds": round(elapsed, 3), **result}
-            report += _markdown_section(name, result, elapsed)
-        (work / "report.md").write_text("\n".join(report) + "\n", encoding="utf-8")
+            lines += markdown.section_lines(name, result, elapsed)
+        (work / "report.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
         (work / "summary.json").write_text(
             json.dumps(summary, indent=2, allow_nan=False) + "\n", encoding="utf-8"
         )
@@ -95,41 +115,15 @@ def run_scene(scene: Scene, outdir: str | os.PathLike, *, progress=None) -> dict
     return summary
 
 
-def _fmt(value) -> str:
-    """A value for the Markdown report: floats to 6 significant digits, lists inline."""
-    if isinstance(value, float):
-        return f"{value:.6g}"
-    if isinstance(value, list | tuple):
-        return "[" + ", ".join(_fmt(v) for v in value) + "]"
-    if value is None:
-        return "—"
-    return str(value)
+def _summary_head(scene: Scene) -> dict:
+    from . import __version__
 
-
-def _markdown_items(result: dict, depth: int = 0) -> list[str]:
-    lines = []
-    for key, value in result.items():
-        if key == "files":
-            continue
-        pad = "  " * depth
-        if isinstance(value, dict):
-            lines.append(f"{pad}- **{key}**:")
-            lines += _markdown_items(value, depth + 1)
-        elif isinstance(value, list) and value and all(isinstance(v, dict) for v in value):
-            lines.append(f"{pad}- **{key}**: {len(value)} entries (see summary.json)")
-        else:
-            lines.append(f"{pad}- **{key}**: {_fmt(value)}")
-    return lines
-
-
-def _markdown_section(name: str, result: dict, elapsed: float) -> list[str]:
-    lines = [f"## {name}", "", f"(computed in {elapsed:.1f} s; full values in summary.json)", ""]
-    lines += _markdown_items(result)
-    lines.append("")
-    for f in result.get("files", []):
-        if str(f).endswith(".png"):
-            lines += [f"![{f}]({f})", ""]
-        else:
-            lines.append(f"- [{f}]({f})")
-    lines.append("")
-    return lines
+    return {
+        "generator": _GENERATOR,
+        "version": __version__,
+        "scene": scene.name,
+        "description": scene.description,
+        "source": str(scene.source) if scene.source else None,
+        "model": scene.model,
+        "sections": {},
+    }

@@ -17,7 +17,7 @@ from ._critical import CRITICAL_DEFAULTS, CriticalRate, critical_rate, min_f
 from ._experiment import INTEGRATORS, METHODS, TIME_UNITS, Experiment, as_experiment
 from ._fast import FAST_MODELS, available_models, integrate_fast, integrate_fast_batch, run_fast
 from ._protocols import PROTOCOLS, WINDOWS, mu_of_t, mudot_of_t
-from ._report import validate_scene_section, write_report_section
+from ._section import DynamicsStudy, study, validate_scene_section
 from ._simulate import PhaseEnvelope, SimulationResult, initial_state, phase_envelope, simulate
 
 __all__ = [
@@ -29,6 +29,7 @@ __all__ = [
     "TIME_UNITS",
     "WINDOWS",
     "CriticalRate",
+    "DynamicsStudy",
     "Experiment",
     "PhaseEnvelope",
     "SimulationResult",
@@ -44,6 +45,6 @@ __all__ = [
     "phase_envelope",
     "run_fast",
     "simulate",
+    "study",
     "validate_scene_section",
-    "write_report_section",
 ]

@@ -15,8 +15,8 @@ counter-clockwise from +x. See :mod:`truss.rod._model`.
 from ._check import check, mapping_factor
 from ._core import RodSolverError
 from ._model import LOADINGS, SCHEMES, T_STAR, WINDOWS, ArchSpec, Protocol, RodResult
-from ._report import validate_scene_section, write_report_section
 from ._run import critical_mu, equilibrium, fold_mu, inverted_branch, modes, run
+from ._section import RodStudy, study, validate_scene_section
 from ._shallow import (
     clamped_beam_frequencies,
     clamped_buckling_loads,
@@ -37,6 +37,7 @@ __all__ = [
     "Protocol",
     "RodResult",
     "RodSolverError",
+    "RodStudy",
     "check",
     "clamped_beam_frequencies",
     "clamped_buckling_loads",
@@ -53,6 +54,6 @@ __all__ = [
     "shallow_natural_height",
     "shallow_natural_period",
     "shallow_natural_tau",
+    "study",
     "validate_scene_section",
-    "write_report_section",
 ]

@@ -23,7 +23,9 @@ __all__ = ["Scene", "load_scene", "shipped_scenes", "SECTION_PROVIDERS"]
 
 _HERE = pathlib.Path(__file__).resolve().parent
 
-#: Report sections, in report order, and the module that validates and writes each.
+#: Report sections, in report order, and the package of each: its ``validate_scene_section(table,
+#: prefix)`` checks the table and fills the defaults, its ``study(config, model)`` computes the
+#: section and returns data, which :func:`truss.report.write_section` renders.
 SECTION_PROVIDERS: dict[str, str] = {
     "dynamics": "truss.dynamics",
     "asymptotics": "asymptotics",
