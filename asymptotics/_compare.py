@@ -19,6 +19,8 @@ import math
 
 import numpy as np
 
+from truss.constants import BETA, L0C
+
 from ._maxima import phase_optimal_max
 from ._scaling import CriticalEquation
 from ._solution import CriticalSolution
@@ -34,12 +36,12 @@ def natural_scale(cr) -> tuple[float, float]:
 
 
 def _coefficients(beta, l0c):
-    from truss._generated.coefficients import coefficients
+    from truss.statics import coefficients
 
     return coefficients(beta, l0c)
 
 
-def quadratic_f_error(cr, *, beta=0.110, l0c=0.655, n=801) -> dict:
+def quadratic_f_error(cr, *, beta=BETA, l0c=L0C, n=801) -> dict:
     """Q(τ) = 2f/√κ̂ along the critical trajectory against τ² (arrays; τ over the trajectory)."""
     traj = cr.trajectory
     s, ts = natural_scale(cr)
@@ -53,7 +55,7 @@ def quadratic_f_error(cr, *, beta=0.110, l0c=0.655, n=801) -> dict:
 
 
 def compare_trajectory(
-    cr, *, gamma=0.0, dalpha=1e-3, phase=0.0, beta=0.110, l0c=0.655, digits=16, n=600
+    cr, *, gamma=0.0, dalpha=1e-3, phase=0.0, beta=BETA, l0c=L0C, digits=16, n=600
 ) -> dict:
     """ψ_A/δα̂ of the truss against the critical equation with the truss's initial data."""
     from truss.dynamics import simulate
@@ -107,7 +109,7 @@ def compare_trajectory(
 
 
 def growth_vs_gamma(
-    cr, gammas, *, dalpha=1e-3, beta=0.110, l0c=0.655, nphase=12, digits=16, tau_end=None
+    cr, gammas, *, dalpha=1e-3, beta=BETA, l0c=L0C, nphase=12, digits=16, tau_end=None
 ) -> dict:
     """Phase-maximised max|ψ_A|/δα̂ of the truss and max ψ̃ of the critical equation vs γ."""
     from truss.dynamics import phase_envelope, simulate

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from truss.constants import T_OSC
+
 __all__ = ["PaperValues", "PAPER_VALUES"]
 
 
@@ -28,7 +30,7 @@ class PaperValues:
 
     c: float = 0.385
     kappa: float = 0.819
-    t_osc: float = 9.477
+    t_osc: float = T_OSC
     rate_c: float = 0.96
     argmax_phi_da: float = 1.41
     argmax_phi_osc: float = 1.17

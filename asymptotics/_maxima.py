@@ -24,11 +24,18 @@ __all__ = ["Extremum", "temporal_max", "phase_optimal_max", "envelope"]
 @dataclass(frozen=True)
 class Extremum:
     """A temporal maximum: location τ (dimensionless) and value; ``interior`` is False if it is
-    an end point of the window (no zero of the derivative)."""
+    an end point of the window (no zero of the derivative).
+
+    ``tau_error`` and ``value_error`` estimate the errors of both: the change when the root of
+    the derivative is located again and the value evaluated again at ten more digits (plus the
+    rounding of the value to a float); zero for ``tau`` at an end point.
+    """
 
     tau: float
     value: float
     interior: bool
+    tau_error: float = 0.0
+    value_error: float = 0.0
 
 
 def _weights(which, gamma):
@@ -39,7 +46,9 @@ def _weights(which, gamma):
     return 1.0, float(gamma)
 
 
-def temporal_max(sol: CriticalSolution, which="psi", *, gamma=0.0, tau_end=5.0, absolute=False):
+def temporal_max(
+    sol: CriticalSolution, which="psi", *, gamma=0.0, tau_end=5.0, absolute=False, errors=True
+):
     """Largest value of ``which`` (or of its modulus) on [−τ_i, tau_end].
 
     Parameters
@@ -52,6 +61,9 @@ def temporal_max(sol: CriticalSolution, which="psi", *, gamma=0.0, tau_end=5.0, 
         End of the window (dimensionless τ, > −τ_i).
     absolute : bool
         Maximise |ψ| rather than ψ.
+    errors : bool
+        Estimate ``tau_error`` and ``value_error`` (a second location at ten more digits);
+        False for inner loops (scans, the phase optimisation), where they stay 0.
     """
     gamma = as_finite("gamma", gamma)
     tau_end = as_finite("tau_end", tau_end)
@@ -76,18 +88,45 @@ def temporal_max(sol: CriticalSolution, which="psi", *, gamma=0.0, tau_end=5.0, 
             cands.append((grid[k], grid[k + 1]))
     results = []
     for a, b in cands:
-
-        def df(t):
-            return sol.value(which, t, gamma=gamma, derivative=True)
-
-        with mp.workdps(sol.digits):
-            r = mp.findroot(df, (mp.mpf(a), mp.mpf(b)), solver="anderson")
+        r = _root_of_derivative(sol, which, gamma, a, b, sol.digits)
         v = sol.value(which, r, gamma=gamma)
-        results.append(Extremum(float(r), float(abs(v) if absolute else v), True))
+        results.append((Extremum(float(r), float(abs(v) if absolute else v), True), (a, b)))
     for t in (t0, tau_end):
         v = sol.value(which, t, gamma=gamma)
-        results.append(Extremum(float(t), float(abs(v) if absolute else v), False))
-    return max(results, key=lambda e: e.value)
+        results.append((Extremum(float(t), float(abs(v) if absolute else v), False), None))
+    best, bracket = max(results, key=lambda e: e[0].value)
+    if not errors:
+        return best
+    return _with_errors(sol, which, gamma, best, bracket, absolute)
+
+
+def _root_of_derivative(sol, which, gamma, a, b, digits):
+    """The zero of the τ-derivative of ``which`` in ``[a, b]``, at ``digits`` digits."""
+    dps = sol.eval_dps(max(abs(a), abs(b))) + digits - sol.digits
+
+    def df(t):
+        return sol._value(which, t, gamma, True, dps)
+
+    with mp.workdps(digits):
+        return mp.findroot(df, (mp.mpf(a), mp.mpf(b)), solver="anderson")
+
+
+def _with_errors(sol, which, gamma, best: Extremum, bracket, absolute) -> Extremum:
+    """``best`` with its errors estimated by a second location and evaluation at ten more
+    digits (see :class:`Extremum`)."""
+    tau_hi = mp.mpf(best.tau)
+    if bracket is not None:
+        tau_hi = _root_of_derivative(sol, which, gamma, *bracket, sol.digits + 10)
+    v_hi = sol._value(which, tau_hi, gamma, False, sol.eval_dps(best.tau) + 10)
+    v_hi = float(abs(v_hi) if absolute else v_hi)
+    rounding = abs(best.value) * 2.0**-53
+    return Extremum(
+        best.tau,
+        best.value,
+        best.interior,
+        tau_error=float(abs(tau_hi - mp.mpf(best.tau))) if bracket is not None else 0.0,
+        value_error=abs(v_hi - best.value) + rounding,
+    )
 
 
 def phase_optimal_max(
@@ -127,7 +166,7 @@ def phase_optimal_max(
 
     def neg(ti):
         s = CriticalSolution(c, ti, convention=convention, digits=digits, basis=basis)
-        return -temporal_max(s, "psi", gamma=gamma, tau_end=tau_end).value
+        return -temporal_max(s, "psi", gamma=gamma, tau_end=tau_end, errors=False).value
 
     opt = minimize_scalar(neg, bounds=(a, b), method="bounded", options={"xatol": 1e-9})
     ti = float(opt.x)

@@ -72,9 +72,10 @@ def confirm(compute, digits: int, *, extra: int = 10, what: str = "result"):
     lo_t = lo if isinstance(lo, tuple | list) else (lo,)
     hi_t = hi if isinstance(hi, tuple | list) else (hi,)
     worst = 0.0
-    for a, b in zip(lo_t, hi_t, strict=True):
-        scale = max(1.0, float(abs(b)))
-        worst = max(worst, float(abs(a - b)) / scale)
+    with mp.workdps(digits + extra):  # the comparison's own precision, not the ambient one
+        for a, b in zip(lo_t, hi_t, strict=True):
+            scale = max(1.0, float(abs(b)))
+            worst = max(worst, float(abs(a - b)) / scale)
     if not worst <= 10.0 ** (-digits):
         raise ArithmeticError(
             f"{what}: evaluations at {digits} and {digits + extra} digits differ by "

@@ -39,6 +39,9 @@ class CriticalEquation:
         Critical unloading rate |μ̇|_c, per ``time_unit``.
     source : str
         ``"truss"`` (from :func:`truss.dynamics.critical_rate`), ``"paper"`` or ``"explicit"``.
+    c_error, kappa_error, rate_error : float or None
+        Error estimates of ``c``, ``kappa`` and ``rate`` (from the truss's critical rate; None
+        for the paper's or an explicit c, whose errors are unknown).
     """
 
     c: float
@@ -48,6 +51,9 @@ class CriticalEquation:
     t_star: float | None = None
     rate: float | None = None
     source: str = "explicit"
+    c_error: float | None = None
+    kappa_error: float | None = None
+    rate_error: float | None = None
 
     def __post_init__(self):
         as_positive("c", self.c)
@@ -73,6 +79,9 @@ class CriticalEquation:
             t_star=None if getattr(cr, "t_star", None) is None else float(cr.t_star),
             rate=None if getattr(cr, "rate", None) is None else float(cr.rate),
             source="truss",
+            c_error=float(cr.c_error),
+            kappa_error=float(cr.kappa_error),
+            rate_error=float(cr.rate_error),
         )
 
     @classmethod

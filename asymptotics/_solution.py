@@ -197,12 +197,19 @@ class CriticalSolution:
     def value(self, which: str, tau, *, gamma=0, derivative: bool = False):
         """φ_δα̂, φ_osc or ψ̃ (``which``) or its τ-derivative at τ, as an mpmath number.
 
-        The precision is that of :meth:`eval_dps` (the result carries ~``digits`` digits).
+        The precision is that of :meth:`eval_dps` (the result carries ~``digits`` digits); the
+        ambient ``mpmath.mp`` precision plays no part.
         """
+        return self._value(which, tau, gamma, derivative, None)
+
+    def _value(self, which, tau, gamma, derivative, dps):
+        """:meth:`value` at ``dps`` working digits (``None``: :meth:`eval_dps` of τ)."""
         which = as_choice("which", which, _WHICH)
         g = as_finite("gamma", gamma)
-        tau = mp.mpf(tau) if not isinstance(tau, mp.mpf) else tau
-        with mp.workdps(max(mp.mp.dps, self.eval_dps(tau))):
+        if dps is None:
+            dps = self.eval_dps(tau)
+        with mp.workdps(dps):
+            tau = tau if isinstance(tau, mp.mpf) else mp.mpf(tau)  # an mpf is kept exactly
             if which == "phi_osc":
                 coef = self._osc
             elif which == "phi_da" or g == 0:
@@ -262,14 +269,20 @@ class CriticalSolution:
         return out.reshape(taus.shape)
 
     def residual(self, which: str, tau, *, gamma=0):
-        """ODE residual ψ'' + τ²ψ − c_eff of the closed form at τ (ψ'' by mpmath ``diff``)."""
-        which = as_choice("which", which, _WHICH)
-        tau = mp.mpf(tau)
-        ceff = {"phi_osc": 0, "phi_da": self.c, "psi": self.c}[which]
-        with mp.workdps(self.eval_dps(tau) + 2 * self.digits):
+        """ODE residual ψ'' + τ²ψ − c_eff of the closed form at τ (ψ'' by mpmath ``diff``).
 
-            def f(t):
-                return self.value(which, t, gamma=gamma)
+        Evaluated at :meth:`eval_dps` + 2 ``digits`` working digits (the numerical second
+        derivative loses about ``digits`` of them); ``mp.diff`` raises the precision further
+        while it differentiates, and the closed form follows it.
+        """
+        which = as_choice("which", which, _WHICH)
+        dps = self.eval_dps(tau) + 2 * self.digits
+        ceff = {"phi_osc": 0, "phi_da": self.c, "psi": self.c}[which]
+        with mp.workdps(dps):
+            tau = tau if isinstance(tau, mp.mpf) else mp.mpf(tau)
+
+            def f(t):  # called by mp.diff at the precision it works at (>= dps)
+                return self._value(which, t, gamma, False, max(dps, mp.mp.dps))
 
             f2 = mp.diff(f, tau, 2)
             return f2 + tau**2 * f(tau) - mp.mpf(ceff)

@@ -24,8 +24,8 @@ def maxima_vs_tau_i(
     out = {k: np.empty_like(tau_is) for k in keys}
     for k, ti in enumerate(tau_is):
         s = CriticalSolution(c, ti, convention=convention, digits=digits, basis=basis)
-        da = temporal_max(s, "phi_da", tau_end=tau_end)
-        osc = temporal_max(s, "phi_osc", tau_end=tau_end, absolute=True)
+        da = temporal_max(s, "phi_da", tau_end=tau_end, errors=False)
+        osc = temporal_max(s, "phi_osc", tau_end=tau_end, absolute=True, errors=False)
         out["argmax_phi_da"][k], out["max_phi_da"][k] = da.tau, da.value
         out["argmax_phi_osc"][k], out["max_abs_phi_osc"][k] = osc.tau, osc.value
     return {"tau_i": tau_is, **out}
@@ -64,5 +64,7 @@ def max_psi_vs_gamma(
         out["tau_i_opt"][k], out["max_psi"][k], out["argmax_psi"][k] = ti, ext.value, ext.tau
     ti_ref = float(out["tau_i_opt"][int(np.argmax(np.abs(gammas)))])
     s = CriticalSolution(c, ti_ref, convention=convention, digits=digits, basis=basis)
-    fixed = np.array([temporal_max(s, "psi", gamma=g, tau_end=tau_end).value for g in gammas])
+    fixed = np.array(
+        [temporal_max(s, "psi", gamma=g, tau_end=tau_end, errors=False).value for g in gammas]
+    )
     return {"gamma": gammas, **out, "max_psi_fixed_phase": fixed, "tau_i_fixed": ti_ref}

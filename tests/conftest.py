@@ -3,28 +3,76 @@
 Tests import the *installed* package (``--import-mode=importlib``); developers working from the
 source tree set ``PYTHONPATH=$PWD`` after building the extensions in place
 (``cmake -S . -B build/dev -G Ninja && cmake --build build/dev``).
+
+The compiled extensions and the test dependencies are required: a session whose ``import
+truss`` finds a package without its extensions (typically ``python -m pytest`` from the
+repository root, which puts the unbuilt source tree first on ``sys.path``) stops before
+collecting anything, with one message naming the missing extension and how to build it.
 """
 
+import importlib
 import os
 import pathlib
+import sys
 import tempfile
 
+import mpmath
 import numpy as np
 import pytest
+from hypothesis import settings
+
+#: The compiled extensions of the package; every test session needs all of them.
+EXTENSIONS = ("truss._odecore", "truss._rodcore")
+
+#: How to get them, quoted in the error message of a session without them.
+BUILD_HINT = (
+    'build and install the package with  pip install ".[test]"  and run  pytest,\n'
+    "or build the extensions in place with\n"
+    "    cmake -S . -B build/dev -G Ninja && cmake --build build/dev\n"
+    "and run  PYTHONPATH=$PWD pytest  from the repository root."
+)
 
 # Keep the test session away from the user's derivation cache (~/.cache/vmtruss): a cold
 # derivation costs about 1.5 s, and tests must not depend on what an earlier run left there.
 os.environ.setdefault("VMTRUSS_CACHE_DIR", tempfile.mkdtemp(prefix="vmtruss-test-cache-"))
 
-# Keep hypothesis runs bounded and reproducible in CI.
-try:
-    from hypothesis import settings
+# Hypothesis keeps its example database and caches in a temporary directory, not the checkout.
+os.environ.setdefault(
+    "HYPOTHESIS_STORAGE_DIRECTORY", tempfile.mkdtemp(prefix="vmtruss-test-hypothesis-")
+)
 
-    settings.register_profile("ci", max_examples=50, deadline=None, derandomize=True)
-    settings.register_profile("dev", max_examples=50, deadline=None)
-    settings.load_profile("ci" if os.environ.get("CI") else "dev")
-except ImportError:  # pragma: no cover - hypothesis is a test dependency
-    pass
+# Keep hypothesis runs bounded and reproducible in CI.
+settings.register_profile("ci", max_examples=50, deadline=None, derandomize=True)
+settings.register_profile("dev", max_examples=50, deadline=None)
+settings.load_profile("ci" if os.environ.get("CI") else "dev")
+
+
+def extension_problems() -> list[tuple[str, ImportError]]:
+    """``(name, error)`` for each compiled extension that cannot be imported (empty if none)."""
+    problems = []
+    for name in EXTENSIONS:
+        try:
+            importlib.import_module(name)
+        except ImportError as exc:
+            problems.append((name, exc))
+    return problems
+
+
+def pytest_sessionstart(session):
+    """Refuse to run without the compiled extensions (a usage error: nothing is collected)."""
+    problems = extension_problems()
+    if not problems:
+        return
+    details = "".join(f"    {name}: {exc}\n" for name, exc in problems)
+    missing = [name for name, exc in problems if exc.name == name]
+    if not missing:  # the package itself (or one of its dependencies) does not import
+        raise pytest.UsageError(f"the package truss cannot be imported:\n{details}{BUILD_HINT}")
+    pkg = sys.modules.get("truss")
+    where = pathlib.Path(pkg.__file__).resolve().parent if getattr(pkg, "__file__", None) else "?"
+    raise pytest.UsageError(
+        f"compiled extension missing: {', '.join(missing)} (import truss found {where}).\n"
+        f"{details}{BUILD_HINT}"
+    )
 
 
 @pytest.fixture
@@ -40,9 +88,15 @@ SOURCE_ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 @pytest.fixture
 def source_root():
-    """The source tree beside ``tests/`` (skips if the tests were copied elsewhere)."""
-    if not (SOURCE_ROOT / "cpp" / "generated").is_dir():
-        pytest.skip("the source tree (cpp/generated) is not beside tests/")
+    """The source tree beside ``tests/``; the tests are run from the checkout, so a missing
+    tree is an error, not a skip."""
+    for part in ("cpp/generated", "examples", "truss"):
+        if not (SOURCE_ROOT / part).is_dir():
+            pytest.fail(
+                f"{SOURCE_ROOT / part} is missing: the tests must be run from a checkout "
+                "of the repository (tests/ beside cpp/, examples/ and truss/)",
+                pytrace=False,
+            )
     return SOURCE_ROOT
 
 
@@ -51,3 +105,14 @@ def _run_in_a_temporary_directory(tmp_path_factory, monkeypatch):
     """Run each test in an empty directory: nothing is written into the checkout, and
     subprocesses import the installed package, not the source tree beside it."""
     monkeypatch.chdir(tmp_path_factory.mktemp("cwd"))
+
+
+@pytest.fixture(autouse=True)
+def _restore_mpmath_precision():
+    """Give every test the ambient mpmath precision it started with, whatever the test (or
+    the code under test) does to ``mpmath.mp``: results never depend on the test order."""
+    prec = mpmath.mp.prec
+    try:
+        yield
+    finally:
+        mpmath.mp.prec = prec

@@ -4,9 +4,27 @@ import json
 
 import numpy as np
 import pytest
+from scipy.integrate import solve_ivp
 
-from truss import ParameterError
+from truss import ParameterError, critical_rate
 from truss.cli import main
+
+
+def _dop853_max(c, tau_i, y0, dy0, tau_end, n=90001):
+    """Grid maximum (and its τ) of the solution of ψ'' = c − τ²ψ from τ = −τ_i (SciPy DOP853,
+    independent of the closed forms)."""
+    sol = solve_ivp(
+        lambda t, y: [y[1], c - t * t * y[0]],
+        (-tau_i, tau_end),
+        [y0, dy0],
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-14,
+        dense_output=True,
+    )
+    tau = np.linspace(-tau_i, tau_end, n)
+    y = sol.sol(tau)[0]
+    return tau, y
 
 
 def _run(capsys, *args):
@@ -19,20 +37,38 @@ def test_cli_json_keys_and_values(capsys):
     status, out, _ = _run(capsys, "--tau-i", "4", "--gamma", "0.5", "--c", "0.385", "--json")
     assert status == 0
     data = json.loads(out)
-    for key in ("argmax_phi_da", "max_phi_da", "argmax_phi_osc", "max_psi", "argmax_psi"):
-        assert isinstance(data[key], float)
-    # ψ̃ = φ_δα̂ + γφ_osc: max ψ̃ ≥ ψ̃ at the argmax of φ_δα̂, which is ≥ φ_δα̂ max − γ max|φ_osc|
-    assert data["max_psi"] >= data["max_phi_da"] - 0.5 * data["max_abs_phi_osc"]
     assert data["c"] == 0.385 and data["c_source"] == "explicit"
+    # the maxima against DOP853 on a dense grid over [−4, tau_end = 5], with the consistent
+    # data φ_δα̂(−4) = c/16, φ_δα̂'(−4) = 2c/64 and φ_osc(−4) = 1, φ_osc'(−4) = 0; grid
+    # spacing 1e-4: values to ~1e-7, locations to ~1e-3
+    c, ti, g = 0.385, 4.0, 0.5
+    cases = {
+        "phi_da": (c, c / ti**2, 2 * c / ti**3, False),
+        "phi_osc": (0.0, 1.0, 0.0, True),
+        "psi": (c, c / ti**2 + g, 2 * c / ti**3, False),
+    }
+    for which, (force, y0, dy0, absolute) in cases.items():
+        tau, y = _dop853_max(force, ti, y0, dy0, data["tau_end"])
+        y = np.abs(y) if absolute else y
+        i = int(np.argmax(y))
+        key = "max_abs_phi_osc" if absolute else f"max_{which}"
+        assert data[key] == pytest.approx(y[i], abs=1e-6), which
+        assert data[key] >= y[i] - 1e-9  # the refined maximum is not below the grid's
+        assert data[f"argmax_{which}"] == pytest.approx(tau[i], abs=1e-3), which
 
 
 def test_cli_c_from_paper_and_truss(capsys):
     status, out, _ = _run(capsys, "--tau-i", "3", "--source", "paper", "--json")
     assert status == 0 and json.loads(out)["c"] == 0.385
-    pytest.importorskip("truss.dynamics")
     status, out, _ = _run(capsys, "--tau-i", "3", "--json")
     data = json.loads(out)
-    assert status == 0 and data["c_source"] == "truss" and data["c"] > 0
+    assert status == 0 and data["c_source"] == "truss"
+    # c = a0 t_osc/√κ from the truss's adiabatic critical trajectory (the default), with the
+    # printed a0 = β/3: the paper's 0.385 to its printed digits (0.38551)
+    crit = critical_rate()
+    assert crit.protocol == "adiabatic" and data["c_error"] == crit.c_error
+    assert data["c"] == pytest.approx(0.110 / 3 * 9.477 / np.sqrt(crit.kappa), rel=1e-9)
+    assert data["c"] == pytest.approx(0.385, abs=6e-4)
 
 
 @pytest.mark.parametrize(
@@ -71,33 +107,48 @@ def test_validate_scene_section():
         validate_scene_section({"compare_truss": 1}, "asymptotics")
 
 
-def test_write_report_section(tmp_path):
-    from truss._job import run_section
+def test_study_and_its_report_section(tmp_path):
+    from asymptotics import study, validate_scene_section
+    from truss.report import write_section
 
-    cfg = {
-        "c_source": "paper",
-        "compare_truss": False,
-        "n_tau_i": 3,
-        "gammas": [0.0, 0.5],
-        "tau_i": 3.0,
-        "tau_i_max": 4.0,
-    }
-    model = {"beta": 0.11, "l0c": 0.655, "t_osc": 9.477}
-    summary = run_section("asymptotics", cfg, model, tmp_path)
+    cfg = validate_scene_section(
+        {
+            "c_source": "paper",
+            "compare_truss": False,
+            "n_tau_i": 3,
+            "gammas": [0.0, 0.5],
+            "tau_i": 3.0,
+            "tau_i_max": 4.0,
+        },
+        "asymptotics",
+    )
+    result = study(cfg, {"beta": 0.11, "l0c": 0.655, "t_osc": 9.477})
+    summary = write_section("asymptotics", result, tmp_path)
     json.dumps(summary, allow_nan=False)
     for f in summary["files"]:
         assert (tmp_path / f).stat().st_size > 0
     rows = (tmp_path / "asymptotics_gamma.csv").read_text().strip().splitlines()
     assert len(rows) == 3
+    # the phase-optimal maxima against DOP853 from their own start times, and not below the
+    # maxima at the fixed start
+    c = 0.385
+    mg = result.gamma_scan.maxima
+    for g, ti, m, m_fixed in zip(
+        mg["gamma"], mg["tau_i_opt"], mg["max_psi"], mg["max_psi_fixed_phase"], strict=True
+    ):
+        _, y = _dop853_max(c, ti, c / ti**2 + g, 2 * c / ti**3, cfg["tau_end"])
+        assert m == pytest.approx(y.max(), abs=1e-6)
+        assert m >= m_fixed - 1e-12
+    # the slow solution (no free oscillation) peaks at the paper's τ = 1.41
+    assert summary["argmax_slow"] == pytest.approx(1.41, abs=0.01)
 
 
 def test_local_quadratic_approximation_of_f_is_tangent_at_t_star():
     # Independent check of D1's κ and t* against the trajectory itself: Q(τ) = 2f/√κ̂ must
     # behave as τ² + O(τ³) near τ = 0 (f(t*) = f'(t*) = 0, f''(t*) = κ̂).
-    dyn = pytest.importorskip("truss.dynamics")
     from asymptotics._compare import quadratic_f_error
 
-    cr = dyn.critical_rate()
+    cr = critical_rate()
     q = quadratic_f_error(cr, n=4001)
     near = (np.abs(q["tau"]) > 0.02) & (np.abs(q["tau"]) < 0.2)
     assert near.sum() > 10
@@ -109,7 +160,6 @@ def test_local_quadratic_approximation_of_f_is_tangent_at_t_star():
 def test_critical_equation_from_truss_units_agree():
     # The same physical instant maps to the same τ whether D1 reports times per t_osc or per
     # natural time; c = a0 t_osc/√κ (t_osc units) is unit-independent.
-    pytest.importorskip("truss.dynamics")
     from asymptotics import CriticalEquation
 
     a = CriticalEquation.from_truss(protocol="slow-manifold", time_unit="t_osc")

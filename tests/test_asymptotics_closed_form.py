@@ -252,3 +252,40 @@ def test_slow_solution_from_series_matching():
     for t in (-3.0, 0.0, 1.4035, 3.0):
         with mp.workdps(40):
             assert abs(matched.phi_da(t) - slow.phi_da(t)) < 1e-28
+
+
+def _fingerprint(sol, taus):
+    """Exact representations (mantissa, exponent) of everything the solution computes."""
+    out = [sol.tau0, sol.y0, sol.dy0]
+    for part in ("phi_da", "phi_osc"):
+        out += [x for x in sol.coefficients[part]]
+    for t in taus:
+        for which in ("phi_da", "phi_osc", "psi"):
+            out.append(sol.value(which, t, gamma=0.3))
+            out.append(sol.value(which, t, gamma=0.3, derivative=True))
+    out.append(sol.residual("psi", taus[1], gamma=0.3))
+    parts = []
+    for x in out:
+        parts += [x.real, x.imag] if isinstance(x, mp.mpc) else [x]
+    return [p._mpf_ for p in parts], sol.evaluate(taus, "psi", gamma=0.3)
+
+
+@pytest.mark.parametrize("basis", ["d", "real"])
+def test_results_do_not_depend_on_the_ambient_precision(basis):
+    # Each computation carries its own precision (digits, eval_dps): built and evaluated with
+    # the ambient mpmath precision at 15 or at 50 digits (above the working precision of
+    # 16 + 10 + τ²/ln 10 digits at these τ), every number is bit-for-bit the same.
+    from asymptotics import temporal_max
+
+    taus = (-2.0, -0.5, 0.0, 1.41)
+    results = []
+    for ambient in (15, 50):
+        with mp.workdps(ambient):
+            sol = CriticalSolution(C, 2.0, digits=16, basis=basis)
+            fp, grid = _fingerprint(sol, taus)
+            m = temporal_max(sol, "psi", gamma=0.3, tau_end=2.0)
+        results.append((fp, grid, m))
+    (fp15, grid15, m15), (fp50, grid50, m50) = results
+    assert fp15 == fp50
+    np.testing.assert_array_equal(grid15, grid50)
+    assert m15 == m50

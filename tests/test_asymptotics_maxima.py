@@ -16,6 +16,7 @@ from asymptotics import (
     temporal_max,
     working_dps,
 )
+from asymptotics._precision import GUARD_DIGITS
 
 C = 0.385
 
@@ -74,10 +75,46 @@ def test_phase_optimal_phi_osc_peak_tends_to_max_of_abs_u2():
     assert abs(ext.tau - float(t_star)) < 0.02
 
 
-def test_precision_policy_and_confirm():
-    assert cancellation_digits(30.0) == math.ceil(900 / math.log(10))
-    assert working_dps(20, 0.0) == 30
+def _kummer_sum(a, b, z):
+    """₁F₁(a; b; z) summed term by term at the current precision, with no safeguard against
+    cancellation; returns (sum, largest |term|)."""
+    term = total = mp.mpc(1)
+    biggest = mp.mpf(1)
+    tiny = mp.mpf(10) ** (-mp.mp.dps - 5)
+    k = 0
+    while k < 4 * abs(z) + 20 or abs(term) > tiny:
+        term *= (a + k) / ((b + k) * (k + 1)) * z
+        total += term
+        biggest = max(biggest, abs(term))
+        k += 1
+    return total, biggest
 
+
+@pytest.mark.parametrize("tau", [3.0, 5.0, 7.0])
+def test_precision_policy_against_the_cancellation_it_estimates(tau):
+    # D_{-1/2}((1+i)τ) contains ₁F₁(1/4; 1/2; iτ²), whose terms grow to ~e^{τ²} while the sum
+    # is O(1). Measured on the series itself (against mpmath's hyp1f1 at 40 extra digits): the
+    # digits lost are at most the policy's estimate (and within 3 of it); summing at
+    # working_dps(d, τ) gives d correct digits, summing without the cancellation allowance does
+    # not once the loss exceeds the guard digits.
+    d = 20
+    a, b, z = mp.mpf(1) / 4, mp.mpf(1) / 2, mp.mpc(0, tau * tau)
+    with mp.workdps(working_dps(d, tau) + 40):
+        ref = mp.hyp1f1(a, b, z)
+        total, biggest = _kummer_sum(a, b, z)
+        lost = float(mp.log10(biggest / abs(total)))
+    assert cancellation_digits(tau) - 3 <= lost <= cancellation_digits(tau)
+    scale = max(1.0, float(abs(ref)))
+    with mp.workdps(working_dps(d, tau)):
+        err = float(abs(_kummer_sum(a, b, z)[0] - ref)) / scale
+    assert err < 10.0**-d
+    if lost > GUARD_DIGITS + 2:
+        with mp.workdps(d + GUARD_DIGITS):
+            err = float(abs(_kummer_sum(a, b, z)[0] - ref)) / scale
+        assert err > 10.0**-d
+
+
+def test_confirm():
     def compute(d):
         with mp.workdps(working_dps(d, 20.0)):
             return _basis.d_basis(-20.0)[0]

@@ -86,3 +86,63 @@ def test_help_states_time_units(capsys, cmd):
         main([cmd, "--help"])
     text = " ".join(capsys.readouterr().out.split())  # undo argparse line wrapping
     assert "per t_osc" in text and "natural" in text
+
+
+def test_simulate_window_option_and_window_end_warning(capsys):
+    # Slow unloading: through-snap closes while |psi_A| still grows (at_window_end, a one-line
+    # warning on stderr, never in the JSON); the default first-stroke window holds an interior
+    # maximum (no warning).
+    argv = ["simulate", "--rate", "0.05", "--dalpha", "1e-3", "--psi-a0", "1e-3"]
+    argv += ["--protocol", "slow-manifold", "--method", "fast", "--json"]
+    assert main([*argv, "--window", "through-snap"]) == 0
+    cap = capsys.readouterr()
+    out = json.loads(cap.out)
+    assert out["at_window_end"] is True and out["window_name"] == "through-snap"
+    assert out["t_max"] == out["window"][1]
+    err = cap.err.strip()
+    assert len(err.splitlines()) == 1 and err.startswith("warning:") and "through-snap" in err
+    assert "warning" not in cap.out
+    assert main(argv) == 0
+    cap = capsys.readouterr()
+    out = json.loads(cap.out)
+    assert out["at_window_end"] is False and out["window_name"] == "first-stroke"
+    assert out["t_max"] < out["window"][1] and cap.err == ""
+    assert out["experiment"]["window"] == "first-stroke"
+
+
+@pytest.mark.parametrize("window", ["first-stroke", "unstable-region", "to-zero", "to-snap"])
+def test_simulate_accepts_every_named_window(capsys, window):
+    out = _json(
+        capsys,
+        [
+            "simulate",
+            "--rate",
+            "0.5",
+            "--dalpha",
+            "1e-3",
+            "--window",
+            window,
+            "--no-error-estimate",
+            "--json",
+        ],
+    )
+    assert out["window_name"] == window and out["window"][0] == 0.0
+    assert out["max_abs_psi_a_error"] is None
+
+
+def test_simulate_text_output_states_the_error_estimates(capsys):
+    assert main(["simulate", "--rate", "0.3", "--dalpha", "1e-3", "--method", "fast"]) == 0
+    text = capsys.readouterr().out
+    assert "+-" in text and "window first-stroke" in text
+
+
+def test_sweep_warns_once_about_maxima_on_the_window_end(capsys):
+    argv = ["sweep", "--rates", "0.05,1", "--psi-a0", "1e-3", "--protocol", "slow-manifold"]
+    assert main([*argv, "--window", "through-snap", "--json"]) == 0
+    cap = capsys.readouterr()
+    out = json.loads(cap.out)
+    assert out["n_at_window_end"] == 1 and out["max_abs_psi_a_error_max"] > 0
+    assert len(cap.err.strip().splitlines()) == 1 and "1 of the 2" in cap.err
+    assert main([*argv, "--json"]) == 0
+    cap = capsys.readouterr()
+    assert json.loads(cap.out)["n_at_window_end"] == 0 and cap.err == ""

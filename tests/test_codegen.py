@@ -59,25 +59,27 @@ def symbolic_funcs():
 @pytest.mark.parametrize("level", MODEL_NAMES)
 def test_generated_matches_symbolic(level, symbolic_funcs, rng):
     mod = load_model(level)
-    mpmath.mp.dps = 30
-    f = symbolic_funcs[level]
-    for _ in range(20):
-        y, p = _random_point(level, rng)
-        args = [mpmath.mpf(float(v)) for v in (*y, *p)]
-        ref = {k: np.array([float(v) for v in np.atleast_1d(f[k](*args))]) for k in f}
-        got = {
-            "rhs": mod.rhs(0.0, y, *p),
-            "jac": mod.jac(0.0, y, *p).ravel(),
-            "potential": np.atleast_1d(mod.potential(y, *p)),
-            "kinetic": np.atleast_1d(mod.kinetic(y, *p)),
-        }
-        for k in ref:
-            # rtol 1e-12 (issue 2). The reference is exact to 30 digits; double-precision
-            # round-off in the generated formulas is ~1e-15 relative to the largest terms, so
-            # entries that cancel to ~0 are compared with an absolute floor of 1e-12 * the
-            # largest entry of the same quantity.
-            scale = np.max(np.abs(ref[k]))
-            np.testing.assert_allclose(got[k], ref[k], rtol=1e-12, atol=1e-12 * scale, err_msg=k)
+    with mpmath.workdps(30):
+        f = symbolic_funcs[level]
+        for _ in range(20):
+            y, p = _random_point(level, rng)
+            args = [mpmath.mpf(float(v)) for v in (*y, *p)]
+            ref = {k: np.array([float(v) for v in np.atleast_1d(f[k](*args))]) for k in f}
+            got = {
+                "rhs": mod.rhs(0.0, y, *p),
+                "jac": mod.jac(0.0, y, *p).ravel(),
+                "potential": np.atleast_1d(mod.potential(y, *p)),
+                "kinetic": np.atleast_1d(mod.kinetic(y, *p)),
+            }
+            for k in ref:
+                # rtol 1e-12 (issue 2). The reference is exact to 30 digits; double-precision
+                # round-off in the generated formulas is ~1e-15 relative to the largest terms, so
+                # entries that cancel to ~0 are compared with an absolute floor of 1e-12 * the
+                # largest entry of the same quantity.
+                scale = np.max(np.abs(ref[k]))
+                np.testing.assert_allclose(
+                    got[k], ref[k], rtol=1e-12, atol=1e-12 * scale, err_msg=k
+                )
 
 
 def test_generated_metadata():
@@ -154,30 +156,30 @@ def test_frequencies_jacobian_vs_hessian_exact():
     args = (*states, *eom["params"])
     hfun = sp.lambdify(args, sp.hessian(eom["potential"], states), "mpmath")
     red = load_model("quartic")
-    mpmath.mp.dps = 30
-    for al in (0.3, 0.1):
-        m, b, lc = 0.35, 0.110, 0.655
-        p = (m, 0.0, al, b, lc)
-        z = np.array([_reduced_equilibrium(m, b, lc), 0.0, 0.0, 0.0])
-        y = mod.from_reduced(z, *p)
-        for _ in range(30):  # Newton on the accelerations (velocities zero)
-            f = mod.rhs(0.0, y, *p)[4:]
-            jq = mod.jac(0.0, y, *p)[4:, :4]
-            step = np.linalg.solve(jq, -f)
-            y[:4] += step
-            if np.max(np.abs(step)) < 1e-15:
-                break
-        assert np.max(np.abs(mod.rhs(0.0, y, *p))) < 1e-10
-        lam = np.linalg.eigvals(mod.jac(0.0, y, *p))
-        omega2_jac = np.sort((-(lam**2)).real)
-        h = np.array(hfun(*[mpmath.mpf(float(v)) for v in (*y[:4], *p)]).tolist(), dtype=float)
-        omega2_hess = np.sort(np.linalg.eigvals(al**2 * h).real)  # M = I/alpha^2
-        # the pairs +-i omega give each omega^2 twice
-        np.testing.assert_allclose(omega2_jac[::2], omega2_hess, rtol=1e-8, atol=1e-12)
-        # The two slow modes approach those of the reduced model as alpha -> 0 (O(alpha^2)).
-        lam_r = np.linalg.eigvals(red.jac(0.0, np.array([z[0], 0, 0, 0]), m, 0.0, b, lc))
-        slow_r = np.sort((-(lam_r**2)).real)[::2]
-        assert np.allclose(omega2_hess[:2], slow_r, rtol=5 * al**2)
+    with mpmath.workdps(30):
+        for al in (0.3, 0.1):
+            m, b, lc = 0.35, 0.110, 0.655
+            p = (m, 0.0, al, b, lc)
+            z = np.array([_reduced_equilibrium(m, b, lc), 0.0, 0.0, 0.0])
+            y = mod.from_reduced(z, *p)
+            for _ in range(30):  # Newton on the accelerations (velocities zero)
+                f = mod.rhs(0.0, y, *p)[4:]
+                jq = mod.jac(0.0, y, *p)[4:, :4]
+                step = np.linalg.solve(jq, -f)
+                y[:4] += step
+                if np.max(np.abs(step)) < 1e-15:
+                    break
+            assert np.max(np.abs(mod.rhs(0.0, y, *p))) < 1e-10
+            lam = np.linalg.eigvals(mod.jac(0.0, y, *p))
+            omega2_jac = np.sort((-(lam**2)).real)
+            h = np.array(hfun(*[mpmath.mpf(float(v)) for v in (*y[:4], *p)]).tolist(), dtype=float)
+            omega2_hess = np.sort(np.linalg.eigvals(al**2 * h).real)  # M = I/alpha^2
+            # the pairs +-i omega give each omega^2 twice
+            np.testing.assert_allclose(omega2_jac[::2], omega2_hess, rtol=1e-8, atol=1e-12)
+            # The two slow modes approach those of the reduced model as alpha -> 0 (O(alpha^2)).
+            lam_r = np.linalg.eigvals(red.jac(0.0, np.array([z[0], 0, 0, 0]), m, 0.0, b, lc))
+            slow_r = np.sort((-(lam_r**2)).real)[::2]
+            assert np.allclose(omega2_hess[:2], slow_r, rtol=5 * al**2)
 
 
 def test_exact_conversions_round_trip(rng):

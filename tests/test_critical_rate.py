@@ -3,9 +3,10 @@
 import numpy as np
 import pytest
 
-from truss import ParameterError
-from truss.dynamics import _setup, critical_rate
-from truss.dynamics._critical import min_f
+from truss import ParameterError, load_model
+from truss.dynamics import Experiment, available_models, critical_rate, integrate_fast, min_f
+
+T_OSC = 9.477
 
 
 @pytest.fixture(scope="module")
@@ -13,11 +14,20 @@ def crit():
     return critical_rate(protocol="slow-manifold", mu0=0.35)
 
 
-def _min_f(rate_natural, protocol="slow-manifold", mu0=0.35):
-    e = _setup.make_experiment(
-        rate_natural, mu0=mu0, protocol=protocol, time_unit="natural", window="to-snap"
+def _experiment(rate_natural, protocol="slow-manifold", mu0=0.35):
+    return Experiment(
+        rate=rate_natural,
+        mu0=mu0,
+        protocol=protocol,
+        time_unit="natural",
+        window="to-snap",
+        rtol=1e-12,
+        atol=1e-14,
     )
-    return min_f(e, rtol=1e-12, atol=1e-14)[0]
+
+
+def _min_f(rate_natural, protocol="slow-manifold", mu0=0.35):
+    return min_f(_experiment(rate_natural, protocol, mu0))[0]
 
 
 def test_min_f_changes_sign_at_the_critical_rate(crit):
@@ -32,18 +42,20 @@ def test_min_f_changes_sign_at_the_critical_rate(crit):
 
 
 def test_kappa_analytic_vs_finite_differences(crit):
+    # f is the antisymmetric stiffness along the trajectory, read here off the generated
+    # Jacobian (f = −m_A ∂ψ̈_A/∂ψ_A with m_A = 1/2 from T = ψ̇_S² + ψ̇_A²/4), independently of
+    # the coefficients b_i; κ̂ = d²f/dt̂² at t* by finite differences.
     traj = crit.trajectory
-    e = traj.exp
-    from truss.statics import coefficients
-
-    c = coefficients(e.beta, e.l0c)
+    mod = load_model("linear")
+    r = crit.rate_natural
 
     def f(t):
-        z = traj.reduced(t)
-        return c["b1"] - c["b2"] * traj.mu(t) + c["b3"] * z[0] ** 2
+        params = {"mu": 0.35 - r * t, "dalpha": 0.0, "beta": 0.110, "l0c": 0.655}
+        jac = mod.jac(t, np.asarray(traj.reduced(t)), *(params[k] for k in mod.PARAMS))
+        return -0.5 * np.asarray(jac)[3, 1]
 
-    ts = crit.t_star * 9.477  # natural time
-    # central second difference: truncation h² f''''/12 ~ 1e-4·|f''|·(h/T)² and rounding
+    ts = crit.t_star * T_OSC  # natural time
+    # central second difference: truncation (h²/12)·f⁗ ~ 1e-4·|f''|·(h/T)² and rounding
     # 1e-15/h²; with h = 0.02 both are < 1e-6 relative of κ; Richardson removes the h² term.
     fd = []
     for h in (0.04, 0.02):
@@ -56,17 +68,18 @@ def test_kappa_analytic_vs_finite_differences(crit):
 
 
 def test_units_and_c(crit):
-    # κ in t_osc units is t_osc² κ in natural units; c = a0 t_osc/√κ̃ = a0/√κ̂ (unit-free)
-    assert crit.kappa_t_osc == pytest.approx(crit.kappa_natural * 9.477**2, rel=1e-14)
-    assert crit.c == pytest.approx(crit.a0 / np.sqrt(crit.kappa_natural), rel=1e-13)
-    assert crit.rate == pytest.approx(crit.rate_natural * 9.477, rel=1e-14)
+    # An independent computation in natural time with another time unit, t_osc = 5: the
+    # physics in natural time does not depend on t_osc, and the default run's values per t_osc
+    # convert to it (rates × 1/t_osc, κ × 1/t_osc², times × t_osc).
     other = critical_rate(
         protocol="slow-manifold", mu0=0.35, t_osc=5.0, time_unit="natural", rtol=1e-11, atol=1e-13
     )
-    # the physics in natural time does not depend on the unit t_osc
-    assert other.rate == pytest.approx(crit.rate_natural, rel=1e-8)
-    assert other.kappa == pytest.approx(crit.kappa_natural, rel=1e-6)
+    assert other.rate == pytest.approx(crit.rate / T_OSC, rel=1e-8)
+    assert other.kappa == pytest.approx(crit.kappa / T_OSC**2, rel=1e-6)
+    assert other.t_star == pytest.approx(crit.t_star * T_OSC, rel=1e-6)
+    # c = a0 t_osc/√κ̃ = a0/√κ̂ is unit-free, with the paper's a0 = β/3
     assert other.c == pytest.approx(crit.c, rel=1e-6)
+    assert crit.c == pytest.approx(0.110 / 3 / np.sqrt(other.kappa), rel=1e-6)
 
 
 def test_slow_manifold_start_makes_the_result_insensitive_to_mu0():
@@ -104,23 +117,13 @@ def test_bad_input():
 
 def test_min_f_agrees_with_the_compiled_path(crit):
     # independent implementation (C++ DOP853 + its own dense-output root finding of df/dt̂)
-    pytest.importorskip("truss._odecore")
-    from truss.dynamics import _fast
-
-    if "linear" not in _fast.available_models():
-        pytest.skip("fast path not compiled with the linear model")
+    assert "linear" in available_models()
     for factor in (0.9, 1.0, 1.1):
-        e = _setup.make_experiment(
-            crit.rate_natural * factor,
-            mu0=0.35,
-            protocol="slow-manifold",
-            time_unit="natural",
-            window="to-snap",
-        )
-        ref, t_ref, _ = min_f(e, rtol=1e-12, atol=1e-14)
-        out = _fast.integrate_fast(
+        e = _experiment(crit.rate_natural * factor)
+        ref, t_ref, _ = min_f(e)
+        out = integrate_fast(
             "linear",
-            _setup.initial_state(e),
+            e.y0,
             e.params(e.mu0),
             mu0=e.mu0,
             rate_natural=e.rate_natural,

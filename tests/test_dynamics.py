@@ -2,10 +2,11 @@
 
 import numpy as np
 import pytest
+from scipy.integrate import quad
 
 from truss import ParameterError, statics
 from truss.dynamics import _protocols as P
-from truss.dynamics import initial_state, phase_envelope, simulate
+from truss.dynamics import available_models, initial_state, phase_envelope, simulate
 
 TIGHT = dict(rtol=1e-12, atol=1e-15)
 
@@ -101,7 +102,37 @@ def test_ramp_protocol_mu_law():
     # μ̇ is the derivative of μ (central differences, error O(h²) = 1e-4 · |μ'''| ~ 1e-8)
     np.testing.assert_allclose(np.gradient(mu, t)[1:-1], mud[1:-1], atol=2e-6)
     assert mud[0] == 0 and mud[-1] == -0.01
-    assert mu[-1] == pytest.approx(0.4 - 0.01 * (30 - 5.0), abs=1e-15)
+
+    # and μ is μ0 plus the integral of μ̇ (adaptive quadrature, through the end of the ramp)
+    def mudot(u):
+        return P.mudot_of_t(u, 0.4, 0.01, "ramp", 10.0)
+
+    for tk in (3.0, 10.0, 17.5, 30.0):
+        integral = sum(quad(mudot, a, b)[0] for a, b in ((0.0, min(tk, 10.0)), (10.0, tk)) if b > a)
+        assert P.mu_of_t(tk, 0.4, 0.01, "ramp", 10.0) == pytest.approx(0.4 + integral, abs=1e-13)
+
+
+def test_precursor_is_the_free_antisymmetric_oscillation():
+    # Unloading very slowly (μ moves by 2e-4 over the window), the precursor alone
+    # (δα̂ = 0) is the free oscillation ψ_A⁰ cos(ω_A t̂ + φ), with ω_A² = f/m_A from the paper's
+    # coefficients (f = b1 − b2 μ + b3 ψ_S², ψ_S the inverted root of the cubic, m_A = 1/2).
+    b, lc, mu = 0.110, 0.655, 0.35
+    a1, a2, a3, a4 = 2 * b / 3, 4 * b / 3, 2 * (lc + 2) / 3, 2 / 3
+    b1, b2, b3 = (
+        b * (lc**2 + 2 * lc + 2) / (3 * lc**2),
+        (lc + 2) ** 2 / (6 * lc),
+        (lc + 2) / (6 * lc),
+    )
+    psi_s = min(np.roots([a4, 0.0, a2 - a3 * mu, -a1]).real)
+    omega = np.sqrt((b1 - b2 * mu + b3 * psi_s**2) / 0.5)
+    period = 2 * np.pi / omega
+    for phase in (0.0, 1.0, np.pi / 2):
+        r = simulate(
+            1e-4, psi_a0=1e-3, phase=phase, window=(0.0, period / 9.477), rtol=1e-12, atol=1e-15
+        )
+        t = np.linspace(0.0, period, 401)
+        psi_a = r.trajectory.reduced(t)[1]
+        np.testing.assert_allclose(psi_a, 1e-3 * np.cos(omega * t + phase), rtol=0, atol=2e-6)
 
 
 def test_max_is_located_on_the_dense_output():
@@ -118,11 +149,33 @@ def test_max_is_located_on_the_dense_output():
     assert r.max_abs_psi_a >= steps
 
 
-def test_phase_envelope_dominates_grid():
-    env = phase_envelope(0.08, nphase=6, dalpha=1e-3, psi_a0=1e-3, rtol=1e-9, atol=1e-12)
-    assert env.envelope >= env.max_abs_psi_a.max()
-    assert env.amplification == pytest.approx(env.envelope / 1e-3)
-    assert env.growth == pytest.approx(env.envelope / 1e-3)
+def test_phase_envelope_against_superposition():
+    # Linear model: ψ_S sees neither ψ_A nor δα̂, and ψ_A solves a linear ODE, so
+    # ψ_A(t; φ) = a(t) + b(t) cos φ + c(t) sin φ with a the run with δα̂ alone and b, c the runs
+    # with the precursor alone at φ = 0, π/2 (all with the same snap and window). Hence every
+    # grid value is max_t |a + b cos φ + c sin φ| and the envelope over all phases is
+    # max_t (|a| + √(b² + c²)), which the refined maximum must reach.
+    kw = dict(rtol=1e-10, atol=1e-13)
+    runs = [
+        simulate(0.08, dalpha=1e-3, **kw),
+        simulate(0.08, psi_a0=1e-3, phase=0.0, **kw),
+        simulate(0.08, psi_a0=1e-3, phase=np.pi / 2, **kw),
+    ]
+    for r in runs[1:]:
+        assert r.t_snap == pytest.approx(runs[0].t_snap, rel=1e-9)
+    t_end = min(r.trajectory.t_end for r in runs)
+    t = np.linspace(0.0, t_end, 200001)
+    a, b, c = (r.trajectory.reduced(t)[1] for r in runs)
+    env = phase_envelope(0.08, nphase=6, dalpha=1e-3, psi_a0=1e-3, **kw)
+    for phase, value in zip(env.phases, env.max_abs_psi_a, strict=True):
+        want = np.max(np.abs(a + b * np.cos(phase) + c * np.sin(phase)))
+        assert value == pytest.approx(want, rel=1e-8)
+    exact = np.max(np.abs(a) + np.hypot(b, c))
+    assert env.envelope == pytest.approx(exact, rel=1e-8)
+    best = np.max(np.abs(a + b * np.cos(env.best_phase) + c * np.sin(env.best_phase)))
+    assert best == pytest.approx(exact, rel=1e-8)
+    assert env.amplification * 1e-3 == pytest.approx(exact, rel=1e-8)
+    assert env.growth * 1e-3 == pytest.approx(exact, rel=1e-8)
 
 
 def test_reduced_converges_to_exact_truss():
@@ -150,11 +203,7 @@ def test_reduced_converges_to_exact_truss():
 
 
 def test_fast_and_reference_agree():
-    pytest.importorskip("truss._odecore")
-    from truss.dynamics import _fast
-
-    if "linear" not in _fast.available_models():
-        pytest.skip("fast path not compiled with the linear model")
+    assert "linear" in available_models()
     for rate, da, g in ((0.02, 1e-3, 0.0), (0.3, 1e-6, 10.0), (2.0, 0.1, 1.0)):
         kw = dict(dalpha=da, psi_a0=g * da, phase=0.4, rtol=1e-11, atol=1e-14)
         ref = simulate(rate, **kw)

@@ -18,7 +18,7 @@ MODEL = {"beta": 0.110, "l0c": 0.655, "t_osc": 9.477}
 
 def test_validate_fills_defaults_and_names_bad_keys():
     cfg = validate_scene_section({}, "dynamics")
-    assert cfg["protocol"] == "slow-manifold" and cfg["n_rates"] >= 2
+    assert cfg["protocol"] == "adiabatic" and cfg["n_rates"] >= 2
     with pytest.raises(ParameterError, match=r"dynamics\.colour"):
         validate_scene_section({"colour": 1}, "dynamics")
     with pytest.raises(ParameterError, match=r"dynamics\.rate_max"):
@@ -50,7 +50,7 @@ def small_study():
 def test_study_returns_data(small_study):
     s = small_study
     assert isinstance(s, DynamicsStudy) and s.curves_method == "reference"
-    assert list(s.critical) == ["rest", "slow-manifold", "ramp"]
+    assert list(s.critical) == ["rest", "slow-manifold", "adiabatic", "ramp"]
     assert [scan.protocol for scan in s.scans] == list(s.critical)
     assert [(c.dalpha, c.gamma) for c in s.curves] == [(1e-3, 0.0), (1e-3, 1.0)]
     for c in s.curves:
@@ -74,12 +74,12 @@ def test_write_report_section(small_study, tmp_path):
             float(r["max_abs_psi_a_envelope"]) / float(r["dalpha"]), rel=1e-12
         )
     crit = list(csv.DictReader(open(tmp_path / "dynamics_critical_rate.csv")))
-    assert [r["protocol"] for r in crit] == ["rest", "slow-manifold", "ramp"]
+    assert [r["protocol"] for r in crit] == ["rest", "slow-manifold", "adiabatic", "ramp"]
     # the section's critical rate is the API's (same defaults, tolerances 1e-11 vs 1e-12)
     ref = critical_rate(protocol="slow-manifold", mu0=0.35, rtol=1e-10, atol=1e-12)
     assert float(crit[1]["rate_c_per_t_osc"]) == pytest.approx(ref.rate, rel=1e-7)
     scan = list(csv.DictReader(open(tmp_path / "dynamics_critical_rate_vs_mu0.csv")))
-    assert len(scan) == 3 * 2 and all(np.isfinite(float(r["rate_c_per_t_osc"])) for r in scan)
+    assert len(scan) == 4 * 2 and all(np.isfinite(float(r["rate_c_per_t_osc"])) for r in scan)
 
 
 def test_matplotlib_only_in_the_report_layer():

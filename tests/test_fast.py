@@ -90,6 +90,9 @@ GRID = [
     dict(rate=0.1, dalpha=1e-3, gamma=10.0, protocol="slow-manifold"),
     dict(rate=0.1, dalpha=1e-3, gamma=10.0, protocol="ramp"),
     dict(rate=0.1, dalpha=1e-3, gamma=10.0, window="to-snap"),
+    dict(rate=0.1, dalpha=1e-3, gamma=10.0, window="through-snap"),
+    dict(rate=5.0, dalpha=1e-3, gamma=1.0, window="unstable-region"),
+    dict(rate=0.05, dalpha=0.3, gamma=1.0, window="to-zero", model="quartic"),
     dict(rate=0.1, dalpha=1e-2, gamma=1.0, model="exact", alpha=0.1),
 ]
 
@@ -98,6 +101,7 @@ def _both(case, **extra):
     case = dict(case)
     gamma = case.pop("gamma")
     kw = dict(psi_a0=gamma * abs(case["dalpha"]), phase=0.9, rtol=RTOL, atol=ATOL, **extra)
+    kw.setdefault("error_estimate", False)  # the comparison needs the values only
     kw.update(case)
     return simulate(method="reference", **kw), simulate(method="fast", **kw)
 
@@ -280,17 +284,23 @@ def test_no_snap_is_an_error_not_a_silent_result():
     assert not out["snapped"] and np.isnan(out["t_snap"]) and out["t_final"] == 1.0
 
 
-def test_through_snap_window_extends_past_t_end():
+@pytest.mark.parametrize("window", ["through-snap", "first-stroke"])
+def test_named_windows_extend_past_t_end(window):
     # t_end only bounds the search for the snap: with t_end just after the snap the
-    # through-snap window still ends one t_osc after it, as in the reference path (whose
-    # second segment runs there).
-    exp = Experiment(rate=3.0, dalpha=1e-3, psi_a0=1e-3)
+    # through-snap window still ends one t_osc after it, and the first stroke at its end, as
+    # in the reference path (whose second segment runs there).
+    exp = Experiment(rate=3.0, dalpha=1e-3, psi_a0=1e-3, window=window)
     y0, p = exp.y0, exp.params(exp.mu0)
-    kw = dict(mu0=exp.mu0, rate_natural=exp.rate_natural, t_osc=exp.t_osc)
-    t_snap = integrate_fast("linear", y0, p, **kw)["t_snap"]
+    kw = dict(mu0=exp.mu0, rate_natural=exp.rate_natural, t_osc=exp.t_osc, window=window)
+    full = integrate_fast("linear", y0, p, **kw)
+    t_snap = full["t_snap"]
     out = integrate_fast("linear", y0, p, t_end=t_snap + 0.1, **kw)
     assert out["t_snap"] == t_snap
-    assert out["t_final"] == t_snap + exp.t_osc
+    if window == "through-snap":
+        assert out["t_final"] == t_snap + exp.t_osc
+    else:
+        assert out["t_final"] > t_snap + 0.1
+        assert out["t_final"] == full["t_final"]
     assert out["window_end"] == out["t_final"]
 
 
@@ -344,6 +354,7 @@ def test_agreement_at_loose_tolerance_with_many_oscillations(phase):
     # before the snap at 0.02 per t_osc, psi_a0 = 0.1). A missed or spurious extremum would
     # show as an O(1) relative difference; the measured normalised difference is 0.4 .. 0.6.
     kw = dict(rate=0.02, dalpha=1e-3, psi_a0=0.1, phase=phase, rtol=1e-6, atol=1e-9)
+    kw["error_estimate"] = False
     ref, fast = simulate(**kw), simulate(method="fast", **kw)
     err = abs(fast.max_abs_psi_a - ref.max_abs_psi_a) / (1e-9 + 1e-6 * ref.max_abs_psi_a)
     assert err < 50, err

@@ -4,10 +4,18 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
-from truss import ParameterError
-from truss.rod import ArchSpec, check, equilibrium, validate_scene_section
+from truss import ParameterError, phase_envelope, simulate
+from truss.rod import (
+    ArchSpec,
+    check,
+    equilibrium,
+    shallow_bifurcation,
+    shallow_fold,
+    validate_scene_section,
+)
 
 CLI = "import sys; from truss.cli import main; sys.exit(main())"
 
@@ -27,25 +35,78 @@ def test_scene_section_validation():
         validate_scene_section({"truss_model": "cubic"}, "rod")
 
 
-def test_check_small_is_consistent_and_json_clean():
-    out = check(rates=(0.5,), forces=(2.0,), n_phase=1, dalpha_growth=(0.1,), n_nodes=31)
-    json.dumps(out, allow_nan=False)  # no NaN/inf anywhere
-    st = out["statics"]
-    # both models lose the inverted state's stability near μ = 1/4 (31 nodes: mesh error ~ 1 %)
-    assert st["rod"]["mu_c"] == pytest.approx(0.25, abs=0.01)
-    assert st["rod"]["mu_star"] < st["rod"]["mu_c"]
-    if out["truss_available"]:
-        assert st["truss"]["mu_c"] == pytest.approx(0.25, abs=0.01)
-        m = out["mapping"]["at_mu0"]
-        # the mapping is the ratio of the two static responses, recomputed here from the rod
-        a = ArchSpec(n_nodes=31, dalpha=1e-3)
-        th = equilibrium(a, 0.35)["theta"] / a.delta_alpha
-        assert m["rod_theta_per_dalpha"] == pytest.approx(th, rel=1e-12)
-        assert m["c"] == pytest.approx(th / m["truss_psi_a_per_dalpha"], rel=1e-12)
+def _leaves(x, path=""):
+    if isinstance(x, dict):
+        for k, v in x.items():
+            yield from _leaves(v, f"{path}.{k}")
+    elif isinstance(x, list):
+        for i, v in enumerate(x):
+            yield from _leaves(v, f"{path}[{i}]")
+    else:
+        yield path, x
+
+
+@pytest.fixture(scope="module")
+def small_check():
+    return check(rates=(0.5,), forces=(2.0,), n_phase=1, dalpha_growth=(0.1,), n_nodes=31)
+
+
+def test_check_has_a_finite_value_everywhere(small_check):
+    # check() turns non-finite numbers into None (JSON null): none may be left here
+    bad = [p for p, v in _leaves(small_check) if v is None or (isinstance(v, float) and not v == v)]
+    assert bad == []
+    json.dumps(small_check, allow_nan=False)
+    assert small_check["truss_available"] is True
+
+
+def test_check_statics_against_closed_forms(small_check):
+    st = small_check["statics"]
+    b, lc = 0.110, 0.655
+    # truss: the closed forms in β, L0C (by hand from the printed coefficients)
+    mu_c = lc**2 * (lc + 2) / 16 + 2 * b * (lc**2 + 2 * lc + 2) / (lc * (lc + 2) ** 2)
+    mu_star = (4 * b + 3 * 2 ** (1 / 3) * b ** (2 / 3)) / (2 * (lc + 2))
+    assert st["truss"]["mu_c"] == pytest.approx(mu_c, rel=1e-12)
+    assert st["truss"]["mu_star"] == pytest.approx(mu_star, rel=1e-12)
+    # rod: the shallow inextensible arch (μ_c = 1/4 where tan(τ/2) = τ/2, μ* = min μ(τ)),
+    # up to the mesh (31 nodes) and finite-α (α = 0.1) errors of a few 1e-3; the gap
+    # μ_c − μ* (3e-3) is a difference of two nearby thresholds and agrees to 10 %
+    shallow_c, shallow_star = shallow_bifurcation()[1], shallow_fold()[1]
+    assert st["shallow_closed_form"] == {"mu_c": shallow_c, "mu_star": shallow_star}
+    assert shallow_c == pytest.approx(0.25, abs=1e-14)
+    assert st["rod"]["mu_c"] == pytest.approx(shallow_c, abs=0.01)
+    assert st["rod"]["mu_star"] == pytest.approx(shallow_star, abs=0.01)
+    gap = st["rod"]["mu_c"] - st["rod"]["mu_star"]
+    assert gap == pytest.approx(shallow_c - shallow_star, rel=0.1)
+
+
+def test_check_mapping_and_truss_runs(small_check):
+    out = small_check
+    m = out["mapping"]["at_mu0"]
+    # the rod's static response to the imperfection, recomputed from the rod
+    a = ArchSpec(n_nodes=31, dalpha=1e-3)
+    th = equilibrium(a, 0.35)["theta"] / a.delta_alpha
+    assert m["rod_theta_per_dalpha"] == pytest.approx(th, rel=1e-12)
+    # the truss's (linear model): ψ_A = a0 δα̂/(2f) at the inverted state, with the printed
+    # coefficients and ψ_S the most negative root of the equilibrium cubic
+    b, lc, mu = 0.110, 0.655, 0.35
+    psi_s = min(np.roots([2 / 3, 0.0, 4 * b / 3 - 2 * (lc + 2) / 3 * mu, -2 * b / 3]).real)
+    f = b * (lc**2 + 2 * lc + 2) / (3 * lc**2) - (lc + 2) ** 2 / (6 * lc) * mu
+    f += (lc + 2) / (6 * lc) * psi_s**2
+    assert m["truss_psi_a_per_dalpha"] == pytest.approx(b / 3 / (2 * f), rel=1e-10)
+    # the truss runs: the linear model is linear in ψ_A⁰ and δα̂, so the amplification and the
+    # growth equal those of independent runs at other amplitudes
+    kw = dict(mu0=0.35, protocol="rest", window="through-snap")
     row = out["amplification_vs_rate"][0]
-    assert row["rod_amplification"] == pytest.approx(
-        row["rod_theta_max"] / row["rod_theta_osc"], rel=1e-12
-    )
+    env = phase_envelope(0.5, nphase=8, refine=False, psi_a0=1e-3, **kw)
+    assert row["truss_amplification"] == pytest.approx(env.amplification, rel=1e-7)
+    grow = out["growth_vs_rate"]["0.1"][0]
+    ref = simulate(0.5, dalpha=1e-3, **kw)
+    assert grow["truss_growth"] == pytest.approx(ref.growth, rel=1e-7)
+    # a snap under dynamic unloading comes after the static loss of the inverted state
+    for r in (row, grow):
+        assert r["rod_mu_snap"] < out["statics"]["rod"]["mu_star"]
+        assert r["truss_mu_snap"] < out["statics"]["truss"]["mu_star"]
+        assert r["truss_mu_snap"] == pytest.approx(ref.mu_snap, rel=1e-7)
 
 
 def test_cli_rod_json_keys():
@@ -71,9 +132,18 @@ def test_cli_rod_json_keys():
     )
     assert p.returncode == 0, p.stderr
     out = json.loads(p.stdout)
+    # the command runs the experiment its options describe (the same deterministic run here)
+    from truss.rod import Protocol, run
+
+    res = run(
+        ArchSpec(n_nodes=31, dalpha=0.1), Protocol(rate=0.5, force=1.0, window="through-snap")
+    )
+    want = json.loads(json.dumps(res.summary()))
     for key in ("theta_max", "theta_osc", "amplification", "growth", "mu_snap"):
-        assert key in out
-    assert out["growth"] == pytest.approx(out["theta_max"] / 0.01, rel=1e-12)  # δα = α δα̂ = 0.01
+        assert out[key] == pytest.approx(want[key], rel=1e-12), key
+    # the growth is per δα = α δα̂ = 0.01 rad; the pulse excites a precursor (θ_osc > 0)
+    assert out["growth"] == pytest.approx(out["theta_max"] / 0.01, rel=1e-12)
+    assert out["theta_osc"] > 0
 
 
 def test_windows_are_nested():

@@ -8,7 +8,7 @@ import sys
 import pytest
 
 from truss import ParameterError
-from truss._job import run_scene
+from truss.job import run_scene
 from truss.scenes import load_scene, shipped_scenes
 
 # A small scene: the dynamics section only, on a coarse rate grid (runs in a few seconds).

@@ -7,13 +7,12 @@ import math
 
 import numpy as np
 import pytest
+import xarray as xr
 
-pytest.importorskip("truss._odecore")
-xr = pytest.importorskip("xarray")
-
-from truss import ParameterError  # noqa: E402
-from truss.dynamics import simulate  # noqa: E402
-from truss.sweeps import (  # noqa: E402
+import truss
+from truss import ParameterError
+from truss.dynamics import simulate
+from truss.sweeps import (
     growth_surface,
     load_netcdf,
     parse_grid,
@@ -92,12 +91,26 @@ def test_phase_does_not_matter_without_precursor(ds):
 
 
 def test_phase_envelope(ds):
+    # against the envelope of the dynamics API (one simulation per phase, not the batch)
     env = phase_envelope(ds)
-    want = ds["max_abs_psi_a"].values.max(axis=-1)
-    np.testing.assert_array_equal(env["max_abs_psi_a"].values, want)
-    best = ds["phase"].values[ds["max_abs_psi_a"].values.argmax(axis=-1)]
-    np.testing.assert_array_equal(env["best_phase"].values, best)
     assert env["max_abs_psi_a"].dims == ("rate", "dalpha", "gamma")
+    for i, rate in enumerate(RATES):
+        for j, d in enumerate(DALPHAS):
+            for k, g in enumerate(GAMMAS):
+                one = truss.phase_envelope(
+                    rate,
+                    nphase=4,
+                    refine=False,
+                    dalpha=d,
+                    psi_a0=g * d,
+                    rtol=1e-10,
+                    atol=1e-13,
+                    method="fast",
+                )
+                pt = env.isel(rate=i, dalpha=j, gamma=k)
+                assert float(pt["max_abs_psi_a"]) == pytest.approx(one.envelope, rel=1e-12)
+                if g:
+                    assert float(pt["best_phase"]) == one.best_phase
 
 
 def test_growth_surface_matches_sweep_envelope():

@@ -9,14 +9,13 @@ import math
 
 import numpy as np
 import pytest
+import sympy as sp
 
-sp = pytest.importorskip("sympy")
-
-from truss import symbolic as S  # noqa: E402
-from truss.symbolic import _expansion as X  # noqa: E402
-from truss.symbolic import _paper as P  # noqa: E402
-from truss.symbolic._geometry import exact_energy, theta_L, theta_R, w_L, w_R  # noqa: E402
-from truss.symbolic._symbols import (  # noqa: E402
+from truss import symbolic as S
+from truss.symbolic import _expansion as X
+from truss.symbolic import _paper as P
+from truss.symbolic._geometry import exact_energy, theta_L, theta_R, w_L, w_R
+from truss.symbolic._symbols import (
     L0C,
     W_A,
     W_S,

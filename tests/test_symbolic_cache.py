@@ -3,13 +3,12 @@
 import json
 
 import pytest
+import sympy as sp
 
-sp = pytest.importorskip("sympy")
-
-from truss.symbolic import (  # noqa: E402
+from truss.symbolic import (
     _cache,
     _derive,
-    derive,  # noqa: E402
+    derive,
 )
 
 

@@ -43,8 +43,13 @@ Window parse_window(const std::string& s) {
   if (s == "to-snap") return Window::to_snap;
   if (s == "through-snap") return Window::through_snap;
   if (s == "interval") return Window::interval;
-  throw std::invalid_argument("window must be 'to-snap', 'through-snap' or 'interval' (got '" +
-                              s + "')");
+  if (s == "first-stroke") return Window::first_stroke;
+  if (s == "unstable-region") return Window::unstable_region;
+  if (s == "to-zero") return Window::to_zero;
+  throw std::invalid_argument(
+      "window must be 'first-stroke', 'unstable-region', 'to-zero', 'to-snap', 'through-snap' "
+      "or 'interval' (got '" +
+      s + "')");
 }
 
 OutArr2 new_array(size_t rows, size_t cols) {
@@ -110,6 +115,7 @@ nb::dict run_one(const std::string& model, CArr1 y0, CArr1 params, double mu0, d
     d["nstep"] = r.nstep;
     d["nfev"] = r.nfev;
     d["nreject"] = r.nreject;
+    d["window_end"] = r.window_end;
     d["y_final"] = yf;
     if (record) {
       const size_t m = rec_t.size();
@@ -341,7 +347,7 @@ NB_MODULE(_odecore, m) {
         "max_step"_a = std::numeric_limits<double>::infinity(), "b1"_a = 0.0, "b2"_a = 0.0,
         "b3"_a = 0.0, "max_steps"_a = 1000000L, "fixed_step"_a = 0.0, "record"_a = false,
         "Run one unloading experiment; returns a dict (natural time units). record=True adds "
-        "the accepted step points 't' (1, m) and 'y' (m, N) up to the window's end.");
+        "the accepted step points 't' (1, m) and 'y' (m, N) up to the end of the run (t_final).");
   m.def("run_batch", &run_batch, "model"_a, "y0"_a, "params"_a, "mu0"_a, "rate"_a, "t_ramp"_a,
         "t_end"_a, "t_after"_a, "fcoef"_a, nb::kw_only(), "law"_a = "linear",
         "window"_a = "through-snap", "window_start"_a = 0.0, "window_end"_a = 0.0,

@@ -137,7 +137,10 @@ def add_start_options(p, *, protocol: str = "rest") -> None:
         default=None,
         help="initial end-shortening, > mu_c (default 0.35)",
     )
-    note = " (no start-up oscillation)" if protocol == "slow-manifold" else ""
+    note = {
+        "slow-manifold": " (no start-up oscillation to first order in the rate)",
+        "adiabatic": " (the protocol-free start: no start-up oscillation)",
+    }.get(protocol, "")
     p.add_argument(
         "--protocol",
         choices=PROTOCOLS,
@@ -170,7 +173,9 @@ def add_model_options(p) -> None:
         "--window",
         choices=WINDOWS,
         default=None,
-        help="window of max |psi_A| (default through-snap: t_snap + one t_osc)",
+        help="window of max |psi_A| (default first-stroke: to the first maximum of psi_S after "
+        "the snap, the end of the snap stroke; unstable-region: to mu = b1/b2, after which f > 0; "
+        "to-zero: to mu = 0; to-snap; through-snap: to t_snap + one t_osc)",
     )
 
 

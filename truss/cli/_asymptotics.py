@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ..constants import BETA, L0C
+from ..dynamics import PROTOCOLS
 from ._args import finite, in_range, int_in_range, positive, print_json
 
 __all__ = ["register"]
@@ -39,10 +40,10 @@ def register(subparsers) -> None:
     )
     p.add_argument(
         "--protocol",
-        choices=("rest", "slow-manifold", "ramp"),
-        default="slow-manifold",
-        help="start protocol of the truss's critical trajectory (default slow-manifold: no "
-        "start-up oscillation)",
+        choices=PROTOCOLS,
+        default="adiabatic",
+        help="start protocol of the truss's critical trajectory (default adiabatic: the "
+        "protocol-free critical rate)",
     )
     p.add_argument("--mu0", type=positive("--mu0"), default=0.35, help="truss initial mu")
     p.add_argument("--beta", type=positive("--beta"), default=BETA, help="truss beta")
@@ -144,15 +145,23 @@ def _run(args) -> int:
         "phase_optimal": bool(args.phase_optimal),
         "basis": args.basis,
         "argmax_phi_da": da.tau,
+        "argmax_phi_da_error": da.tau_error,
         "max_phi_da": da.value,
+        "max_phi_da_error": da.value_error,
         "argmax_phi_osc": osc.tau,
+        "argmax_phi_osc_error": osc.tau_error,
         "max_abs_phi_osc": osc.value,
+        "max_abs_phi_osc_error": osc.value_error,
         "phi_osc_at_argmax": float(sol.phi_osc(osc.tau)),
         "argmax_psi": psi.tau,
+        "argmax_psi_error": psi.tau_error,
         "max_psi": psi.value,
+        "max_psi_error": psi.value_error,
         "max_is_interior": bool(psi.interior),
         "confirm_discrepancy": discrepancy,
     }
+    if eq.c_error is not None:
+        out["c_error"] = eq.c_error
     if eq.kappa is not None:
         out["kappa"] = eq.kappa
         out["time_scale"] = eq.time_scale

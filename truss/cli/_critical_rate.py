@@ -22,7 +22,7 @@ def register(subparsers) -> None:
         "--time-unit: 't_osc' (per t_osc and per t_osc^2, the paper's unit, default) or "
         "'natural' (per natural time t^ = alpha sqrt(k/m) t); both are in the JSON output.",
     )
-    add_start_options(p, protocol="slow-manifold")
+    add_start_options(p, protocol="adiabatic")
     add_truss_parameters(p)
     p.add_argument(
         "--time-unit",
@@ -38,9 +38,34 @@ def register(subparsers) -> None:
         help="integrator relative tolerance (default 1e-12; the absolute tolerance is 1e-2 "
         "times it)",
     )
+    p.add_argument(
+        "--rate-range",
+        type=_rate_range,
+        default=None,
+        metavar="LO,HI",
+        help="searched rates, per --time-unit (default 0.01,1 per t_osc): every zero of "
+        "min f in it is reported (rate_c_all), rate_c is the lowest",
+    )
     add_experiment_file(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_main)
+
+
+def _rate_range(text: str):
+    import argparse
+
+    from ..validation import ParameterError, as_positive
+
+    parts = text.split(",")
+    try:
+        if len(parts) != 2:
+            raise ParameterError(f"--rate-range must be LO,HI (got {text!r})")
+        lo, hi = (as_positive("--rate-range", p) for p in parts)
+        if not lo < hi:
+            raise ParameterError(f"--rate-range must have LO < HI (got {text!r})")
+    except ParameterError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return lo, hi
 
 
 def _main(args) -> int:
@@ -49,7 +74,7 @@ def _main(args) -> int:
     exp = experiment_from_args(args, CRITICAL_DEFAULTS)
     if args.rtol is not None:
         exp = exp.replace(atol=args.rtol * 1e-2)
-    cr = critical_rate(exp)
+    cr = critical_rate(exp, rate_range=args.rate_range)
     out = {k: (float(v) if isinstance(v, float) else v) for k, v in cr.summary().items()}
     out["rate_unit"] = "per t_osc" if exp.time_unit == "t_osc" else "per natural time"
     out["experiment"] = cr.experiment.as_dict()
@@ -59,14 +84,19 @@ def _main(args) -> int:
     u = exp.time_unit
     print(f"protocol {cr.protocol}, mu0 = {cr.mu0:g}, t_osc = {cr.t_osc:g} natural time units")
     print(
-        f"|mu'|_c = {cr.rate:.10g} per {u}  ({cr.rate_natural:.10g} per natural time, "
-        f"{cr.rate_natural * cr.t_osc:.10g} per t_osc)"
+        f"|mu'|_c = {cr.rate:.10g} ± {cr.rate_error:.2g} per {u}  ({cr.rate_natural:.10g} per "
+        f"natural time, {cr.rate_natural * cr.t_osc:.10g} per t_osc); the lowest zero of min f"
     )
+    if len(cr.rate_all) > 1:
+        roots = ", ".join(f"{r:.8g}" for r in cr.rate_all)
+        grow = ", ".join(f"[{a:.6g}, {b:.6g}]" for a, b in cr.growth_intervals)
+        print(f"every zero of min f in {list(cr.search_range)} per {u}: {roots}")
+        print(f"psi_A grows (min f < 0) for rates in {grow} (protocol-dependent)")
     print(
-        f"kappa   = f''(t*) = {cr.kappa_t_osc:.8g} per t_osc^2 "
+        f"kappa   = f''(t*) = {cr.kappa_t_osc:.8g} per t_osc^2 (± {cr.kappa_error:.2g} per {u}^2) "
         f"({cr.kappa_natural:.8g} per natural time^2)"
     )
-    print(f"c       = a0 t_osc / sqrt(kappa) = {cr.c:.8g}")
+    print(f"c       = a0 t_osc / sqrt(kappa) = {cr.c:.8g} ± {cr.c_error:.2g}")
     print(
         f"t*      = {cr.t_star:.8g} ({u}), mu(t*) = {cr.mu_at_t_star:.8g}, "
         f"psi_S(t*) = {cr.psi_s_at_t_star:.8g}"

@@ -32,7 +32,7 @@ def register(subparsers) -> None:
 
 
 def _main(args) -> int:
-    from .._job import run_scene
+    from ..job import run_scene
     from ..scenes import load_scene
 
     scene = load_scene(args.scene)

@@ -75,12 +75,43 @@ def register(subparsers) -> None:
         default=None,
         help="SciPy reference path or the compiled fast path (default reference)",
     )
+    add_no_error_estimate(p)
     add_experiment_file(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_main)
 
 
+def add_no_error_estimate(p) -> None:
+    """``--no-error-estimate``: skip the second run at tenfold tighter tolerances."""
+    p.add_argument(
+        "--no-error-estimate",
+        dest="error_estimate",
+        action="store_const",
+        const=False,
+        default=None,
+        help="do not estimate the integration errors (by default every value comes with "
+        "<name>_error = 2 |value(tol) - value(tol/100)| from a second run at hundredfold "
+        "tighter tolerances)",
+    )
+
+
+def window_end_warning(what: str, window: str) -> str:
+    """The one-line warning of a maximum on the window's end (printed on stderr)."""
+    return (
+        f"warning: {what} lies on the end of the {window} window: |psi_A| was still growing "
+        "when the window closed, so the value measures the window, not the physics "
+        "(try a longer --window)"
+    )
+
+
+def _pm(res, key: str) -> str:
+    err = getattr(res, f"{key}_error")
+    return "" if err is None else f" +- {err:.2g}"
+
+
 def _main(args) -> int:
+    import sys
+
     from ..dynamics import phase_envelope, simulate
     from ._args import UserError
 
@@ -106,6 +137,9 @@ def _main(args) -> int:
             "nphase": int(args.nphase),
         }
     out["experiment"] = exp.as_dict()
+    if res.at_window_end:
+        what = f"max|psi_A| (at t = {res.t_max:.6g} {exp.time_unit})"
+        print(window_end_warning(what, res.window_name), file=sys.stderr)
     if args.json:
         print_json(out)
         return 0
@@ -114,15 +148,24 @@ def _main(args) -> int:
         f"model {res.model}, protocol {res.protocol}, rate {res.rate:g} per {u} "
         f"({res.rate_natural:.6g} per natural time), mu0 = {res.mu0:g}"
     )
-    print(f"t_snap      = {res.t_snap:.10g} ({u})   mu_snap = {res.mu_snap:.10g}")
     print(
-        f"max|psi_A|  = {res.max_abs_psi_a:.10g} at t = {res.t_max:.10g} ({u}), window "
-        f"{res.window_name} [{res.window[0]:g}, {res.window[1]:.6g}]"
+        f"t_snap      = {res.t_snap:.10g}{_pm(res, 't_snap')} ({u})   "
+        f"mu_snap = {res.mu_snap:.10g}{_pm(res, 'mu_snap')}"
+    )
+    print(
+        f"max|psi_A|  = {res.max_abs_psi_a:.10g}{_pm(res, 'max_abs_psi_a')} at t = "
+        f"{res.t_max:.10g}{_pm(res, 't_max')} ({u}), window {res.window_name} "
+        f"[{res.window[0]:g}, {res.window[1]:.6g}]{' (its end)' if res.at_window_end else ''}"
     )
     if res.amplification is not None:
-        print(f"amplification A = max|psi_A|/psi_A^0 = {res.amplification:.10g}")
+        print(
+            f"amplification A = max|psi_A|/psi_A^0 = {res.amplification:.10g}"
+            f"{_pm(res, 'amplification')}"
+        )
     if res.growth is not None:
-        print(f"growth G = max|psi_A|/dalpha = {res.growth:.10g}")
+        print(f"growth G = max|psi_A|/dalpha = {res.growth:.10g}{_pm(res, 'growth')}")
+    if res.errors is not None:
+        print("(+- : estimated integration error, 2 |value(tol) - value(tol/100)|)")
     if "phase_envelope" in out:
         e = out["phase_envelope"]
         print(

@@ -15,13 +15,14 @@ from ._args import (
     int_in_range,
     print_json,
 )
+from ._simulate import add_no_error_estimate, window_end_warning
 
 _GRID_HELP = "a list 'a,b,c', a range 'lo:hi:n' or a log range 'lo:hi:n:log'"
 
 
 def _grid(name):
     def convert(text):
-        from ..sweeps._grid import parse_grid
+        from ..sweeps import parse_grid
         from ..validation import ParameterError
 
         try:
@@ -96,6 +97,7 @@ def register(subparsers) -> None:
         help="threads/processes (default: all local cores)",
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_no_error_estimate(p)
     p.add_argument(
         "--out",
         default=None,
@@ -132,6 +134,7 @@ def _sweep(sweep, phase_grid, exp, args):
 
 
 def _main(args) -> int:
+    import sys
     import time
 
     import numpy as np
@@ -177,10 +180,17 @@ def _main(args) -> int:
         "out": str(args.out) if args.out is not None else None,
         "experiment": exp.as_dict(),
     }
+    n_end = int(ds["at_window_end"].sum())
+    summary["n_at_window_end"] = n_end
+    if "max_abs_psi_a_error" in ds:
+        summary["max_abs_psi_a_error_max"] = _finite_or_none(ds["max_abs_psi_a_error"].max())
     if "growth" in ds:
         summary["growth_max"] = _finite_or_none(ds["growth"].max())
     if "amplification" in ds:
         summary["amplification_max"] = _finite_or_none(ds["amplification"].max())
+    if n_end:
+        what = f"max|psi_A| of {n_end} of the {summary['n_cases']} experiments"
+        print(window_end_warning(what, summary["window"]), file=sys.stderr)
     if env is not None:
         summary["envelope_max_abs_psi_a"] = [float(v) for v in env["max_abs_psi_a"].values.ravel()]
     if args.json:

@@ -22,12 +22,14 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from ..validation import ParameterError, as_choice, as_in_range
+from ..validation import ParameterError, as_choice, as_in_range, as_int_in_range
+from ._adiabatic import adiabatic_start
 from ._experiment import Experiment, as_experiment
 from ._protocols import mu_of_t, mudot_of_t
 from ._reference import Trajectory, integrate
+from ._roots import POINTS_PER_TURN, Scan, polish, scan_min_f
 
-__all__ = ["CRITICAL_DEFAULTS", "CriticalRate", "critical_rate", "min_f"]
+__all__ = ["CRITICAL_DEFAULTS", "SEARCH_RANGE_T_OSC", "CriticalRate", "critical_rate", "min_f"]
 
 
 @dataclass(frozen=True)
@@ -55,10 +57,27 @@ class CriticalRate:
     trajectory : Trajectory
         The critical trajectory (dense, natural time).
     min_f_bracket : tuple
-        ``(min f)`` at the two ends of the final bracket (their signs differ).
+        ``min f`` at ``r_c (1 ∓ 1e-6)`` (their signs differ: the root is simple).
     experiment : Experiment
         The perfect experiment (δα̂ = ψ_A⁰ = 0, window ``"to-snap"``) at the critical rate, in
         the requested ``time_unit``, with the tolerances used.
+    rate_error, kappa_error, c_error : float
+        Error estimates of ``rate``, ``kappa`` (same units) and ``c``: the sum of the changes
+        under a tenfold tighter integration tolerance, under the next lower start of the
+        adiabatic protocol (its free oscillation), and the root's tolerance and residual;
+        ``error_budget`` gives the parts of ``rate_error``.
+    rate_all : tuple of float
+        Every zero of ``rate ↦ min f`` found in the searched range (``time_unit``), sorted;
+        ``rate`` is the lowest. More than one only with a start-up oscillation.
+    growth_intervals : tuple of (float, float)
+        Rates (``time_unit``) in the searched range where ``min f < 0`` (ψ_A grows).
+    search_range : (float, float)
+        The scanned rates (``time_unit``); None with a user bracket.
+    scan : Scan or None
+        The scan (natural time) of ``min f``; ``scan_step`` its step in the inverse rate
+        (``time_unit``; 0 for the log-spaced adiabatic scan).
+    free_oscillation : float or None
+        The adiabatic start's free-oscillation estimate (``"adiabatic"`` only).
     """
 
     rate: float
@@ -79,6 +98,16 @@ class CriticalRate:
     trajectory: Trajectory
     min_f_bracket: tuple
     experiment: Experiment
+    rate_error: float
+    kappa_error: float
+    c_error: float
+    error_budget: dict
+    rate_all: tuple
+    growth_intervals: tuple
+    search_range: tuple | None
+    scan: Scan | None
+    scan_step: float | None
+    free_oscillation: float | None
 
     def summary(self) -> dict:
         """JSON-able scalars."""
@@ -98,9 +127,22 @@ class CriticalRate:
             "protocol",
             "time_unit",
             "model",
+            "kappa_error",
+            "c_error",
+            "error_budget",
+            "free_oscillation",
+            "scan_step",
         )
         out = {k: getattr(self, k) for k in keys}
-        return {"rate_c": out.pop("rate"), **out}
+        return {
+            "rate_c": out.pop("rate"),
+            "rate_c_error": self.rate_error,
+            "rate_c_all": list(self.rate_all),
+            "growth_intervals": [list(g) for g in self.growth_intervals],
+            "search_range": None if self.search_range is None else list(self.search_range),
+            "scan_points": None if self.scan is None else int(self.scan.rates.size),
+            **out,
+        }
 
 
 def _f_parts(traj: Trajectory, t, coef):
@@ -127,14 +169,14 @@ def _f_second(traj: Trajectory, t, coef):
     return float(-coef["b2"] * mudd + 2 * coef["b3"] * (y[2] ** 2 + y[0] * acc[2]))
 
 
-def min_f(exp: Experiment):
+def min_f(exp: Experiment, y0=None):
     """``(min f, t_min, trajectory)`` over the trajectory of ``exp`` up to the snap.
 
     ``f = b1 - b2 μ + b3 ψ_S²`` is the antisymmetric stiffness of the paper's eq. (fDefn); the
     minimum is located on the dense output (a root of ``df/dt̂``); ``t_min`` is in natural time.
-    The experiment's integrator and tolerances are used.
+    The experiment's integrator and tolerances are used; ``y0`` replaces its initial state.
     """
-    traj = integrate(exp, stop_at_snap=True)
+    traj = integrate(exp, y0, stop_at_snap=True)
     coef = exp.coefficients
     t_end = traj.t_snap
     grid = []
@@ -161,11 +203,29 @@ def min_f(exp: Experiment):
 
 
 #: Defaults of :func:`critical_rate` where they differ from :class:`Experiment`'s.
-CRITICAL_DEFAULTS = {"protocol": "slow-manifold", "rtol": 1e-12, "atol": 1e-14}
+CRITICAL_DEFAULTS = {"protocol": "adiabatic", "rtol": 1e-12, "atol": 1e-14}
+#: Safety factor of the tolerance part of the error estimates (see ``_errors``).
+SAFETY = 2.0
+#: The default search range of the critical rate, per t_osc.
+SEARCH_RANGE_T_OSC = (0.01, 1.0)
 
 
-def critical_rate(experiment=None, /, *, bracket=None, xtol=1e-11, **kwargs) -> CriticalRate:
-    """The critical unloading rate ``|μ̇|_c`` of the perfect truss, κ and c.
+def critical_rate(
+    experiment=None,
+    /,
+    *,
+    bracket=None,
+    rate_range=None,
+    resolution: int = POINTS_PER_TURN,
+    xtol=1e-12,
+    **kwargs,
+) -> CriticalRate:
+    """The critical unloading rate ``|μ̇|_c`` of the perfect truss, κ and c, with errors.
+
+    ``min f`` over the symmetric trajectory up to the snap (:func:`min_f`) is scanned over
+    ``rate_range`` on the compiled core, resolving the structure a start-up oscillation puts
+    in it (:mod:`truss.dynamics._roots`); every sign change is polished on the reference path.
+    ``rate`` is the lowest zero, ``rate_all`` all of them; κ and c are those of the lowest.
 
     Parameters
     ----------
@@ -176,14 +236,20 @@ def critical_rate(experiment=None, /, *, bracket=None, xtol=1e-11, **kwargs) -> 
         and window are not (the critical rate is defined on the perfect, symmetric trajectory
         up to the snap). Default: built from ``kwargs``.
     bracket : (float, float), optional
-        Rates (per ``time_unit``) bracketing the critical rate; found by scanning otherwise.
+        Rates (per ``time_unit``) bracketing one critical rate: only it is sought (no scan).
+    rate_range : (float, float), optional
+        The searched rates (per ``time_unit``); default 0.01 … 1 per t_osc.
+    resolution : int
+        Scan points per turn of the start-up oscillation's phase (the adiabatic scan has
+        ``2 × resolution`` log-spaced points); see :mod:`truss.dynamics._roots`.
     xtol : float
-        Absolute tolerance of the root in the rate (per natural time).
+        Absolute tolerance of each root in the rate (per natural time).
     **kwargs
         Fields of :class:`Experiment`; for a keyword call the defaults differ from the
-        experiment's: ``protocol="slow-manifold"`` (no start-up oscillation to first order),
-        ``rtol=1e-12``, ``atol=1e-14`` (r_c to better than 1e-9 relative). A sudden start from
-        rest changes r_c by tens of percent with ``mu0`` (see docs/reproduction/dynamics.rst).
+        experiment's: ``protocol="adiabatic"`` (the protocol-free critical rate: no start-up
+        oscillation, independent of ``mu0``), ``rtol=1e-12``, ``atol=1e-14``. The other
+        protocols give protocol-dependent rates (a sudden start from rest changes r_c by tens
+        of percent with ``mu0``; see docs/reproduction/dynamics.rst).
 
     Returns
     -------
@@ -191,8 +257,8 @@ def critical_rate(experiment=None, /, *, bracket=None, xtol=1e-11, **kwargs) -> 
     """
     exp = as_experiment(experiment, kwargs, CRITICAL_DEFAULTS)
     as_choice("model", exp.model, ("linear", "quartic"))
+    resolution = as_int_in_range("resolution", resolution, 4, 1000)
     as_in_range("rtol", exp.rtol, 0.0, 1e-6, lo_open=True)
-    scale = exp.unit_scale
     perfect = exp.replace(
         rate=None,
         time_unit="natural",
@@ -208,45 +274,99 @@ def critical_rate(experiment=None, /, *, bracket=None, xtol=1e-11, **kwargs) -> 
     def m(r):
         return min_f(perfect.replace(rate=r))[0]
 
-    lo, hi = _bracket(m, bracket, scale)
-    mlo, mhi = m(lo), m(hi)
-    if not (mlo < 0 < mhi):
-        raise ParameterError(
-            f"bracket does not contain the critical rate: min f = {mlo:.3g} at {lo * scale:g} and "
-            f"{mhi:.3g} at {hi * scale:g} per {exp.time_unit} (need < 0 then > 0)"
-        )
-    rc = brentq(m, lo, hi, xtol=xtol, rtol=4 * np.finfo(float).eps, maxiter=200)
-    return _critical_result(exp, perfect.replace(rate=rc), (mlo, mhi))
+    scan, search = None, None
+    if bracket is not None:
+        lo, hi = _user_bracket(bracket, exp.unit_scale)
+        mlo, mhi = m(lo), m(hi)
+        if np.signbit(mlo) == np.signbit(mhi):
+            scale = exp.unit_scale
+            raise ParameterError(
+                f"bracket does not contain a critical rate: min f = {mlo:.3g} at "
+                f"{lo * scale:g} and {mhi:.3g} at {hi * scale:g} per {exp.time_unit} (need "
+                "opposite signs)"
+            )
+        roots = [polish(m, lo, hi, xtol=xtol)]
+    else:
+        lo, hi = _search_range(exp, rate_range)
+        search = (lo * exp.unit_scale, hi * exp.unit_scale)
+        scan = scan_min_f(perfect, lo, hi, points_per_turn=resolution)
+        roots = _roots_of_scan(m, scan, xtol)
+    return _critical_result(exp, perfect, roots, scan, search, xtol)
 
 
-def _bracket(m, bracket, scale):
-    """The bracket in natural-time rates: the user's (sorted) or a scan."""
-    if bracket is None:
-        return _scan_bracket(m)
+def _user_bracket(bracket, scale):
+    """The user's bracket in natural-time rates (sorted, both > 0)."""
     lo, hi = sorted(float(b) / scale for b in bracket)
     if not lo > 0:
         raise ParameterError(f"bracket rates must be > 0 (got {bracket})")
     return lo, hi
 
 
-def _critical_result(exp: Experiment, crit: Experiment, min_f_bracket) -> CriticalRate:
-    """κ, c and the state at t* of the critical trajectory ``crit`` (natural time)."""
+def _search_range(exp: Experiment, rate_range):
+    """The searched rates in natural time: the user's range or 0.01 … 1 per t_osc."""
+    if rate_range is None:
+        return tuple(r / exp.t_osc for r in SEARCH_RANGE_T_OSC)
+    lo, hi = sorted(float(r) / exp.unit_scale for r in rate_range)
+    if not (lo > 0 and np.isfinite(hi)):
+        raise ParameterError(f"rate_range must be two finite rates > 0 (got {rate_range})")
+    return lo, hi
+
+
+def _roots_of_scan(m, scan: Scan, xtol: float) -> list[float]:
+    brackets = scan.brackets()
+    if not brackets:
+        lo, hi = scan.rates[0], scan.rates[-1]
+        raise ParameterError(
+            f"min f does not change sign between the rates {lo:.6g} and {hi:.6g} per natural "
+            f"time (min f = {scan.min_f[0]:.3g} … {scan.min_f[-1]:.3g}); pass rate_range"
+        )
+    widen = 0.5 * float(np.min(np.diff(scan.rates)))
+    return sorted(polish(m, a, b, xtol=xtol, widen=widen) for a, b in brackets)
+
+
+def _growth_intervals(roots, scan: Scan | None, scale: float) -> tuple:
+    """Intervals of the scanned range where min f < 0, from the polished roots."""
+    if scan is None:
+        return ()
+    edges = [float(scan.rates[0]), *roots, float(scan.rates[-1])]
+    negative = bool(scan.min_f[0] < 0)
+    out = []
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
+        if negative:
+            out.append((a * scale, b * scale))
+        negative = not negative
+    return tuple(out)
+
+
+def _kappa(exp: Experiment, rate: float, y0=None):
+    """``(κ̂, t*, trajectory)``: f'' (per natural time²) at the minimum of f at ``rate``."""
+    _, t_star, traj = min_f(exp.replace(rate=rate), y0)
+    return _f_second(traj, t_star, exp.coefficients), t_star, traj
+
+
+def _critical_result(exp, perfect, roots, scan, search, xtol) -> CriticalRate:
+    """κ, c, the state at t* and the error estimates at the lowest root (natural time inside)."""
     scale = exp.unit_scale
-    rc = crit.rate_natural
-    _, t_star, traj = min_f(crit)
-    coef = exp.coefficients
-    kappa_nat = _f_second(traj, t_star, coef)
+    rc = roots[0]
+    kappa_nat, t_star, traj = _kappa(perfect, rc)
     if not kappa_nat > 0:
         raise RuntimeError(f"f'' at the critical minimum is not positive ({kappa_nat:g})")
+    err = _errors(perfect, rc, kappa_nat, xtol)
+    coef = exp.coefficients
     kappa_tosc = kappa_nat * exp.t_osc**2
+    k_unit = exp.t_osc**2 if exp.time_unit == "t_osc" else 1.0
+    c = coef["a0"] * exp.t_osc / np.sqrt(kappa_tosc)
     z = traj.reduced(t_star)
+    fo = None
+    if exp.protocol == "adiabatic":
+        fo = adiabatic_start(perfect, rc).free_oscillation
     return CriticalRate(
         rate=rc * scale,
         rate_natural=rc,
-        kappa=kappa_tosc if exp.time_unit == "t_osc" else kappa_nat,
+        kappa=kappa_nat * k_unit,
         kappa_natural=kappa_nat,
         kappa_t_osc=kappa_tosc,
-        c=coef["a0"] * exp.t_osc / np.sqrt(kappa_tosc),
+        c=float(c),
         t_star=t_star / scale,
         mu_at_t_star=float(traj.mu(t_star)),
         psi_s_at_t_star=float(z[0]),
@@ -257,26 +377,54 @@ def _critical_result(exp: Experiment, crit: Experiment, min_f_bracket) -> Critic
         time_unit=exp.time_unit,
         model=exp.model,
         trajectory=traj,
-        min_f_bracket=min_f_bracket,
+        min_f_bracket=err.pop("min_f_bracket"),
         experiment=exp.replace(rate=rc * scale, dalpha=0.0, psi_a0=0.0, window="to-snap"),
+        rate_error=err["rate"] * scale,
+        kappa_error=err["kappa"] * k_unit,
+        c_error=float(0.5 * c * err["kappa"] / kappa_nat),
+        error_budget={k: v * scale for k, v in err["budget"].items()},
+        rate_all=tuple(r * scale for r in roots),
+        growth_intervals=_growth_intervals(roots, scan, scale),
+        search_range=search,
+        scan=scan,
+        scan_step=None if scan is None else scan.step_inverse_rate / scale,
+        free_oscillation=fo,
     )
 
 
-def _scan_bracket(m, r0: float = 0.01, factor: float = 1.3, lo: float = 1e-5, hi: float = 10.0):
-    """Natural-time rates ``a < b`` with ``m(a) < 0 < m(b)``, by geometric steps from ``r0``.
+def _errors(perfect: Experiment, rc: float, kappa: float, xtol: float) -> dict:
+    """Error estimates of r_c and κ̂ (natural time) by refinement.
 
-    ``min f`` is negative for slow unloading (the trajectory follows the equilibrium past μ_c)
-    and positive for fast unloading (it lags behind); the scan walks from ``r0`` towards the
-    sign change and returns the first bracket found.
+    ``m'(r_c)`` from a centred difference (±1e-6 relative); the shifts of the root under a
+    tenfold tighter tolerance and (adiabatic) under the previous start are ``Δm / m'``. The
+    tolerance part is doubled (:data:`SAFETY`): the tighter run is not exact (DOP853's error
+    falls as ``tol^(7/8)``, so the shift alone underestimates by ~15 %) and the global error is
+    not monotonic in the tolerance.
     """
-    r, v = r0, m(r0)
-    while lo <= r <= hi:
-        r2 = r * factor if v < 0 else r / factor
-        v2 = m(r2)
-        if (v < 0) != (v2 < 0):
-            return (r, r2) if v < 0 else (r2, r)
-        r, v = r2, v2
-    raise RuntimeError(
-        f"could not bracket the critical rate between {lo:g} and {hi:g} per natural time "
-        f"(min f = {v:.3g} at {r:.3g}); pass bracket=(lo, hi)"
-    )
+    dr = 1e-6 * rc
+    m_lo = min_f(perfect.replace(rate=rc - dr))[0]
+    m_hi = min_f(perfect.replace(rate=rc + dr))[0]
+    slope = (m_hi - m_lo) / (2 * dr)
+    m0 = min_f(perfect.replace(rate=rc))[0]
+    tight = perfect.replace(rtol=perfect.rtol / 10, atol=perfect.atol / 10)
+    k_tight, _, _ = _kappa(tight, rc)
+    budget = {
+        "tolerance": SAFETY * abs(min_f(tight.replace(rate=rc))[0] - m0) / abs(slope),
+        "root": xtol + abs(m0 / slope),
+    }
+    k_start = kappa
+    if perfect.protocol == "adiabatic":
+        prev = adiabatic_start(perfect, rc).previous
+        if prev is not None:
+            budget["start"] = abs(min_f(perfect.replace(rate=rc), prev)[0] - m0) / abs(slope)
+            k_start, _, _ = _kappa(perfect, rc, prev)
+    rate_err = float(sum(budget.values()))
+    k_hi, _, _ = _kappa(perfect, rc + dr)
+    dk_dr = (k_hi - kappa) / dr
+    kappa_err = SAFETY * abs(k_tight - kappa) + abs(k_start - kappa) + abs(dk_dr) * rate_err
+    return {
+        "rate": rate_err,
+        "kappa": float(kappa_err),
+        "budget": budget,
+        "min_f_bracket": (m_lo, m_hi),
+    }

@@ -31,7 +31,7 @@ from ..validation import (
     as_nonnegative,
     as_positive,
 )
-from ._protocols import PROTOCOLS, WINDOWS
+from ._protocols import DEFAULT_WINDOW, PROTOCOLS, WINDOWS
 
 __all__ = ["Experiment", "TIME_UNITS", "METHODS", "INTEGRATORS", "as_experiment"]
 
@@ -41,6 +41,11 @@ TIME_UNITS: tuple[str, ...] = ("t_osc", "natural")
 METHODS: tuple[str, ...] = ("reference", "fast")
 #: ``solve_ivp`` methods of the reference path.
 INTEGRATORS: tuple[str, ...] = ("DOP853", "RK45", "Radau", "BDF", "LSODA")
+#: Smallest ``rtol`` of an error-estimate run (SciPy raises smaller values to ``100 ε``).
+RTOL_FLOOR: float = 100 * float(np.finfo(float).eps)
+#: The error estimate: ``ERROR_SAFETY |value(tol) - value(tol / ERROR_TIGHTENING)|``.
+ERROR_TIGHTENING: float = 100.0
+ERROR_SAFETY: float = 2.0
 
 
 @dataclass(frozen=True)
@@ -69,8 +74,10 @@ class Experiment:
         Start protocol.
     t_ramp : float
         Ramp duration of the ``"ramp"`` protocol, in ``time_unit`` (> 0).
-    window : {"to-snap", "through-snap"} or (float, float)
-        Window of the reported ``max|ψ_A|``: a named window or ``(start, end)`` in ``time_unit``.
+    window : str or (float, float)
+        Window of the reported ``max|ψ_A|``: a named window (default ``"first-stroke"``, up to
+        the end of the snap stroke; see :mod:`truss.dynamics._protocols`) or ``(start, end)``
+        in ``time_unit``.
     model : {"linear", "quartic", "exact"}
         Model level: the paper's linear-in-ψ_A equations, the full quartic reduced model, or the
         exact truss at finite α.
@@ -89,6 +96,11 @@ class Experiment:
     integrator : {"DOP853", "RK45", "Radau", "BDF", "LSODA"}
         ``solve_ivp`` method of the reference path (the implicit ones use the generated
         Jacobian).
+    error_estimate : bool
+        Estimate the integration error of every headline value (``max|ψ_A|``, ``t_snap``,
+        ``μ_snap``, ``t_max``, the amplification and the growth) from a second run at
+        hundredfold tighter tolerances (:meth:`tightened`, :meth:`estimated_error`; about 2.8
+        times the cost); False for inner loops that only need the values.
 
     Raises
     ------
@@ -109,7 +121,7 @@ class Experiment:
     phase: float = 0.0
     protocol: str = "rest"
     t_ramp: float = 1.0
-    window: str | tuple = "through-snap"
+    window: str | tuple = DEFAULT_WINDOW
     model: str = "linear"
     beta: float = BETA
     l0c: float = L0C
@@ -120,6 +132,7 @@ class Experiment:
     atol: float = 1e-12
     method: str = "reference"
     integrator: str = "DOP853"
+    error_estimate: bool = True
 
     def __post_init__(self):
         for name, value in _validated(self).items():
@@ -137,6 +150,28 @@ class Experiment:
         """
         _check_names(changes)
         return dataclasses.replace(self, **changes)
+
+    def tightened(self) -> Experiment:
+        """The experiment of the error estimate: ``rtol`` and ``atol`` divided by
+        :data:`ERROR_TIGHTENING` (100; ``rtol`` not below :data:`RTOL_FLOOR`, SciPy's floor
+        ``100 ε``), without an estimate of its own."""
+        k = ERROR_TIGHTENING
+        return self.replace(
+            rtol=max(self.rtol / k, RTOL_FLOOR), atol=self.atol / k, error_estimate=False
+        )
+
+    @staticmethod
+    def estimated_error(value, tight_value):
+        """The error estimate of ``value`` (this experiment's tolerances) from ``tight_value``
+        (those of :meth:`tightened`): ``ERROR_SAFETY |value - tight_value|``; vectorised.
+
+        The tight run is about 100 times more accurate, so ``|value - tight_value|`` is the
+        error of ``value`` to within a few tens of percent when the integration converges
+        (DOP853's global error is not monotonic in the tolerance: a tenfold tightening leaves
+        it unchanged often enough that ``|v(tol) - v(tol/10)|`` underestimates it by up to a
+        factor 40, measured); the safety factor 2 makes it a bound.
+        """
+        return ERROR_SAFETY * np.abs(np.asarray(value, dtype=float) - tight_value)
 
     def as_dict(self) -> dict:
         """The fields as a JSON-able dict (a window pair as a list)."""
@@ -279,6 +314,9 @@ def _validated(e: Experiment) -> dict:
         v[name] = as_in_range(name, getattr(e, name), 0.0, 1e-2, lo_open=True)
     v["method"] = as_choice("method", e.method, METHODS)
     v["integrator"] = as_choice("integrator", e.integrator, INTEGRATORS)
+    if not isinstance(e.error_estimate, bool | np.bool_):
+        raise ParameterError(f"error_estimate must be True or False (got {e.error_estimate!r})")
+    v["error_estimate"] = bool(e.error_estimate)
     return v
 
 

@@ -6,6 +6,9 @@ the same steps as ``solve_ivp(method="DOP853")``) on the generated right-hand si
 ``μ(t̂)`` of the protocol, and locates on the 7th-order dense output
 
 * the snap instant ``t_snap`` (first upward zero crossing of ``ψ_S``),
+* the end of a window defined by the trajectory (the first root of ``dψ_S/dt̂`` after the snap
+  for ``"first-stroke"``, the root of ``μ(t̂) = μ_end`` for ``"unstable-region"`` and
+  ``"to-zero"``),
 * ``max|ψ_A|`` over the window (end points and roots of ``dψ_A/dt̂ = 0``),
 * the minimum of ``f = b1 - b2 μ + b3 ψ_S²`` over the same window (end points and roots of
   ``df/dt̂ = 0``), used for the critical rate.
@@ -27,7 +30,15 @@ import numpy as np
 from .. import statics
 from ..constants import T_OSC
 from ..validation import ParameterError, as_choice, as_in_range, as_int_in_range, as_positive
-from ._protocols import MU_STOP, PROTOCOLS, T_STOP_EXTRA, WINDOWS, t_stop
+from ._protocols import (
+    DEFAULT_WINDOW,
+    MU_STOP,
+    PROTOCOLS,
+    T_STOP_EXTRA,
+    WINDOWS,
+    at_window_end,
+    t_stop,
+)
 
 __all__ = [
     "FAST_MODELS",
@@ -40,7 +51,7 @@ __all__ = [
 #: Models of the fast path (their generated headers are always compiled in).
 FAST_MODELS: tuple[str, ...] = ("linear", "quartic", "exact")
 
-_LAW = {"rest": "linear", "slow-manifold": "linear", "ramp": "ramp"}
+_LAW = {"rest": "linear", "slow-manifold": "linear", "adiabatic": "linear", "ramp": "ramp"}
 
 
 def _core():
@@ -96,14 +107,21 @@ def _beta_l0c(model: str, p: np.ndarray):
     return p[..., names.index("beta")], p[..., names.index("l0c")]
 
 
+def _t_after(name: str, t_osc):
+    """The core's ``t_after`` of a named window: ``t_osc`` past the snap for "through-snap",
+    the longest search for the end of the stroke (``T_STOP_EXTRA``) for "first-stroke"."""
+    if name == "through-snap":
+        return t_osc
+    return T_STOP_EXTRA if name == "first-stroke" else 0.0
+
+
 def _window(window, t_osc):
     """(name, t_after, start, end) for the C++ core; times in natural units."""
     if isinstance(window, str):
         name = as_choice("window", window, WINDOWS)
-        t_after = (
-            as_positive("t_osc (natural time units)", t_osc) if name == "through-snap" else 0.0
-        )
-        return name, t_after, 0.0, 0.0
+        if name == "through-snap":
+            t_osc = as_positive("t_osc (natural time units)", t_osc)
+        return name, _t_after(name, t_osc), 0.0, 0.0
     try:
         w0, w1 = (float(w) for w in window)
     except (TypeError, ValueError):
@@ -134,7 +152,7 @@ def integrate_fast(
     protocol: str = "rest",
     t_ramp: float = 0.0,
     t_end: float | None = None,
-    window="through-snap",
+    window=DEFAULT_WINDOW,
     t_osc: float = T_OSC,
     rtol: float = 1e-10,
     atol: float = 1e-12,
@@ -170,9 +188,10 @@ def integrate_fast(
         :func:`truss.dynamics._protocols.t_stop`. After the snap the integration runs to the
         end of a named window, even beyond ``t_end`` (as the reference path does). For an
         interval window the default is its end.
-    window : {"to-snap", "through-snap"} or (float, float)
-        Window of ``max|ψ_A|`` and ``min f``: a named window of ``_protocols`` or an interval
-        ``(start, end)`` in natural time.
+    window : str or (float, float)
+        Window of ``max|ψ_A|`` and ``min f``: a named window of ``_protocols`` (default
+        ``DEFAULT_WINDOW``) or an interval ``(start, end)`` in natural time. The windows ending
+        at ``μ = b1/b2`` or ``μ = 0`` use ``fcoef``'s ``b1``, ``b2``.
     t_osc : float
         The extension of ``"through-snap"`` past ``t_snap``, in natural time (default 9.477).
     rtol, atol : float
@@ -188,19 +207,21 @@ def integrate_fast(
         Raise if ``ψ_S`` never crossed zero upward before the end (default True, as the
         reference path); with False such a run returns ``snapped=False`` and NaN snap data.
     trajectory : bool
-        Also return the accepted step points up to the window's end (``t``, ``y``).
+        Also return the accepted step points up to the end of the run (``t``, ``y``).
 
     Returns
     -------
     dict
         ``snapped`` (bool), ``t_snap``, ``mu_snap``, ``max_abs_psi_a``, ``psi_a_at_max``
         (signed), ``t_max``, ``f_min``, ``t_fmin``, ``psi_s_at_fmin``, ``t_final`` (end of the
-        window or of the integration), ``mu_final``, ``y_final`` (state at ``t_final``),
+        run: the window's end, the snap when a ``μ``-level window closed before it, or the end
+        of an integration without snap), ``mu_final``, ``y_final`` (state at ``t_final``),
         ``nstep``, ``nfev``, ``nreject``, ``window`` (name), ``window_start``,
-        ``window_end``; with ``trajectory``: ``t`` (shape ``(m,)``, the accepted step points
-        from 0 to the window's end, which is the last point) and ``y`` (``(NSTATE, m)``, model
-        coordinates). Times are natural times; ``t_snap``/``mu_snap`` are NaN only if
-        ``snapped`` is False.
+        ``window_end`` (NaN if the window never ended), ``at_window_end`` (the maximum lies on
+        the window's end, :func:`~truss.dynamics._protocols.at_window_end`); with
+        ``trajectory``: ``t`` (shape ``(m,)``, the accepted step points from 0 to ``t_final``,
+        which is the last point) and ``y`` (``(NSTATE, m)``, model coordinates). Times are
+        natural times; ``t_snap``/``mu_snap`` are NaN only if ``snapped`` is False.
 
     Raises
     ------
@@ -283,7 +304,9 @@ def _finish(out: dict, wname, w0, w1, trajectory, require_snap, t_end) -> dict:
         out["y"] = out["y"].T
     out["window"] = wname
     out["window_start"] = w0
-    out["window_end"] = out["t_final"] if wname != "interval" else w1
+    if wname == "interval":
+        out["window_end"] = w1
+    out["at_window_end"] = at_window_end(out["t_max"], out["window_end"])
     if require_snap and not out["snapped"]:
         raise RuntimeError(
             f"no snap-through (upward zero crossing of psi_S) before t_end = {t_end:.6g} "
@@ -340,7 +363,7 @@ def integrate_fast_batch(
     protocol: str = "rest",
     t_ramp=0.0,
     t_end=None,
-    window="through-snap",
+    window=DEFAULT_WINDOW,
     t_osc=T_OSC,
     rtol: float = 1e-10,
     atol: float = 1e-12,
@@ -363,8 +386,9 @@ def integrate_fast_batch(
     Returns
     -------
     dict of ndarray
-        The keys of :func:`integrate_fast` (except ``window*``) as arrays of shape ``(n,)``
-        (``y_final``: ``(n, NSTATE)``; ``snapped``: bool; counts: int64).
+        The keys of :func:`integrate_fast` (except ``window`` and ``window_start``) as arrays
+        of shape ``(n,)`` (``y_final``: ``(n, NSTATE)``; ``snapped``, ``at_window_end``: bool;
+        counts: int64).
     """
     model = _check_model(model)
     protocol = as_choice("protocol", protocol, PROTOCOLS)
@@ -403,7 +427,7 @@ def integrate_fast_batch(
         if wname == "interval":
             t_end = np.full(n, w1)
     t_end = _column(t_end, n, "t_end")
-    after = _column(t_osc if wname == "through-snap" else 0.0, n, "t_osc")
+    after = _column(_t_after(wname, t_osc), n, "t_osc")
     if fcoef is None:
         beta, l0c = _beta_l0c(model, p)
         pairs = np.stack([beta, l0c], axis=-1)
@@ -445,6 +469,9 @@ def integrate_fast_batch(
     for key in ("nstep", "nfev", "nreject"):
         out[key] = out[key].astype(np.int64)
     out["y_final"] = table[:, len(fields) :]
+    if wname == "interval":
+        out["window_end"] = np.full(n, w1)
+    out["at_window_end"] = at_window_end(out["t_max"], out["window_end"])
     if require_snap and not np.all(out["snapped"]):
         i = int(np.argmin(out["snapped"]))
         raise RuntimeError(

@@ -5,6 +5,11 @@ Jacobian ``jac`` is passed to the implicit integrators (``Radau``, ``BDF``, ``LS
 the stiff exact truss at small α. The snap is a terminal event (first upward zero of ψ_S), after
 which a second segment integrates to the window's end; ``max|ψ_A|`` is located on the dense output
 (roots of dψ_A/dt̂ by Brent's method), never taken from the step values.
+
+The ends of the windows defined by the trajectory (:mod:`truss.dynamics._protocols`) are SciPy
+events too: ``μ(t̂) = μ_end`` (``"unstable-region"``, ``"to-zero"``; non-terminal before the snap,
+terminal in the second segment) and the first ``dψ_S/dt̂ = 0`` after the snap
+(``"first-stroke"``, terminal in the second segment).
 """
 
 from __future__ import annotations
@@ -15,7 +20,7 @@ from scipy.optimize import brentq
 
 from .. import statics
 from ._experiment import INTEGRATORS, Experiment
-from ._protocols import mu_of_t, t_stop, window_end
+from ._protocols import T_STOP_EXTRA, mu_of_t, t_stop, window_end, window_mu_level
 
 __all__ = ["INTEGRATORS", "Trajectory", "integrate", "max_abs_on"]
 
@@ -25,12 +30,17 @@ class Trajectory:
 
     ``__call__(t)`` returns the model state(s) at natural time(s) ``t`` (shape ``(NSTATE,)`` or
     ``(NSTATE, len(t))``); ``reduced(t)`` returns ``(ψ_S, ψ_A, dψ_S/dt̂, dψ_A/dt̂)``.
+    ``t_snap`` is the snap instant and ``t_window`` the end of the experiment's named window
+    (None for a window pair, or when the integration stopped at the snap), both natural time.
     """
 
-    def __init__(self, exp: Experiment, segments: list, t_snap: float | None):
+    def __init__(
+        self, exp: Experiment, segments: list, t_snap: float | None, t_window: float | None = None
+    ):
         self.exp = exp
         self.segments = segments  # list of (t0, t1, OdeSolution)
         self.t_snap = t_snap
+        self.t_window = t_window
         self.ts = np.concatenate(
             [s[2].ts if i == 0 else s[2].ts[1:] for i, s in enumerate(segments)]
         )
@@ -104,6 +114,35 @@ def _psi_s_event(exp: Experiment):
     return ev
 
 
+def _stroke_event(exp: Experiment):
+    """``dψ_S/dt̂`` going from + to -: the end of the snap stroke (terminal)."""
+    if statics.is_reduced(exp.model):
+
+        def ev(t, y):
+            return y[2]
+
+    else:
+
+        def ev(t, y):
+            return exp.to_reduced(y, exp.mu0)[2]
+
+    ev.terminal = True
+    ev.direction = -1.0
+    return ev
+
+
+def _mu_event(exp: Experiment, level: float, terminal: bool):
+    """``μ(t̂) - level`` going from + to - (unloading)."""
+    e = exp
+
+    def ev(t, y):
+        return mu_of_t(t, e.mu0, e.rate_natural, e.protocol, e.t_ramp_natural) - level
+
+    ev.terminal = terminal
+    ev.direction = -1.0
+    return ev
+
+
 def _t_stop(exp: Experiment) -> float:
     return t_stop(exp.mu0, exp.rate_natural, exp.protocol, exp.t_ramp_natural)
 
@@ -134,7 +173,10 @@ def integrate(exp: Experiment, y0=None, *, stop_at_snap=False) -> Trajectory:
         _check(sol)
         t_snap = float(sol.t_events[0][0]) if len(sol.t_events[0]) else None
         return Trajectory(exp, [(0.0, float(sol.t[-1]), sol.sol)], t_snap)
-    sol = solve_ivp(rhs, (0.0, t_stop), y0, events=ev, **kw)
+    c = exp.coefficients
+    level = window_mu_level(window, c["b1"], c["b2"])
+    events = ev if level is None else [ev, _mu_event(exp, level, terminal=False)]
+    sol = solve_ivp(rhs, (0.0, t_stop), y0, events=events, **kw)
     _check(sol)
     if sol.status != 1 or not len(sol.t_events[0]):
         raise RuntimeError(
@@ -142,13 +184,36 @@ def integrate(exp: Experiment, y0=None, *, stop_at_snap=False) -> Trajectory:
             "natural time); the trajectory did not cross psi_s = 0 upwards"
         )
     t_snap = float(sol.t_events[0][0])
+    y_snap = sol.y_events[0][0]
     segments = [(0.0, t_snap, sol.sol)]
-    t_end = window_end(window, t_snap, exp.t_osc)
-    if t_end > t_snap and not stop_at_snap:
-        sol2 = solve_ivp(rhs, (t_snap, t_end), sol.y_events[0][0], **kw)
-        _check(sol2)
-        segments.append((t_snap, t_end, sol2.sol))
-    return Trajectory(exp, segments, t_snap)
+    if stop_at_snap:
+        return Trajectory(exp, segments, t_snap)
+    if window in ("to-snap", "through-snap"):
+        t_end = window_end(window, t_snap, exp.t_osc)
+        if t_end > t_snap:
+            sol2 = solve_ivp(rhs, (t_snap, t_end), y_snap, **kw)
+            _check(sol2)
+            segments.append((t_snap, t_end, sol2.sol))
+        return Trajectory(exp, segments, t_snap, t_end)
+    if level is not None and len(sol.t_events[1]):
+        # μ reached μ_end before the snap: the window ends there (see _protocols)
+        return Trajectory(exp, segments, t_snap, float(sol.t_events[1][0]))
+    if level is not None:
+        t_bound, end_ev = t_stop, _mu_event(exp, level, terminal=True)
+        what = f"mu = {level:.6g}"
+    else:
+        t_bound, end_ev = t_snap + T_STOP_EXTRA, _stroke_event(exp)
+        what = "the end of the first stroke (dpsi_s/dt = 0)"
+    sol2 = solve_ivp(rhs, (t_snap, t_bound), y_snap, events=end_ev, **kw)
+    _check(sol2)
+    if sol2.status != 1 or not len(sol2.t_events[0]):
+        raise RuntimeError(
+            f"the {window!r} window did not end: no {what} between the snap at "
+            f"t = {t_snap:.10g} and t = {t_bound:.6g} (natural time)"
+        )
+    t_end = float(sol2.t_events[0][0])
+    segments.append((t_snap, t_end, sol2.sol))
+    return Trajectory(exp, segments, t_snap, t_end)
 
 
 def _check(sol):

@@ -11,6 +11,7 @@ import numpy as np
 
 from .. import statics
 from ..validation import ParameterError
+from ._adiabatic import adiabatic_start
 from ._experiment import Experiment
 
 __all__ = ["start_state", "initial_state"]
@@ -51,6 +52,15 @@ def _start_cached(model, mu0, dalpha, beta, l0c, alpha):
     return q, dq_dmu, float(omega_a)
 
 
+def _adiabatic_states(exp: Experiment, r: np.ndarray) -> np.ndarray:
+    """Adiabatic states (positions, velocities) for every rate of ``r`` (per natural time)."""
+    out = np.empty(r.shape + (2 * len(exp.start[0]),))
+    for rate in np.unique(r):
+        s = adiabatic_start(exp, float(rate))
+        out[r == rate] = np.concatenate([s.q, s.qdot])
+    return out
+
+
 def initial_state(exp: Experiment, rate_natural=None, phase=None) -> np.ndarray:
     """State at ``t̂ = 0`` in the model's coordinates (velocities per natural time).
 
@@ -62,10 +72,13 @@ def initial_state(exp: Experiment, rate_natural=None, phase=None) -> np.ndarray:
     ph = np.asarray(exp.phase if phase is None else phase, dtype=float)
     r, ph = np.broadcast_arrays(r, ph)
     n = len(q)
-    qdot = np.zeros(r.shape + (n,))
-    if exp.protocol == "slow-manifold":
-        qdot = -r[..., None] * dq_dmu  # dq/dt̂ = (dq/dμ)(dμ/dt̂), dμ/dt̂ = -r
-    y = np.concatenate([np.broadcast_to(q, r.shape + (n,)), qdot], axis=-1)
+    if exp.protocol == "adiabatic":
+        y = _adiabatic_states(exp, r)
+    else:
+        qdot = np.zeros(r.shape + (n,))
+        if exp.protocol == "slow-manifold":
+            qdot = -r[..., None] * dq_dmu  # dq/dt̂ = (dq/dμ)(dμ/dt̂), dμ/dt̂ = -r
+        y = np.concatenate([np.broadcast_to(q, r.shape + (n,)), qdot], axis=-1)
     if exp.psi_a0 == 0.0:
         return y
     dpsi = exp.psi_a0 * np.cos(ph)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -9,10 +10,27 @@ import numpy as np
 from ..validation import ParameterError, as_int_in_range
 from ._experiment import Experiment, as_experiment
 from ._fast import run_fast
-from ._protocols import mu_of_t, window_end
+from ._protocols import at_window_end, mu_of_t
 from ._reference import Trajectory, integrate, max_abs_on
 
-__all__ = ["SimulationResult", "simulate", "initial_state", "phase_envelope", "PhaseEnvelope"]
+__all__ = [
+    "ERROR_KEYS",
+    "SimulationResult",
+    "simulate",
+    "initial_state",
+    "phase_envelope",
+    "PhaseEnvelope",
+]
+
+#: The headline values of a result that carry an estimate of their integration error.
+ERROR_KEYS: tuple[str, ...] = (
+    "max_abs_psi_a",
+    "t_snap",
+    "mu_snap",
+    "t_max",
+    "amplification",
+    "growth",
+)
 
 
 @dataclass(frozen=True)
@@ -38,11 +56,15 @@ class SimulationResult:
     window : tuple of float
         The window of the maximum, ``(start, end)`` in ``time_unit``.
     window_name : str
-        ``"to-snap"``, ``"through-snap"`` or ``"custom"``.
+        A named window of :mod:`truss.dynamics._protocols` or ``"custom"``.
     max_abs_psi_a : float
         max |ψ_A| over the window (dense output + root of dψ_A/dt̂).
     t_max : float
         Time of that maximum (``time_unit``).
+    at_window_end : bool
+        The maximum lies on the window's end (``t_max`` equals it to within the root
+        tolerance): ``|ψ_A|`` was still growing when the window closed, so the value measures
+        the window rather than the physics.
     amplification : float or None
         ``max|ψ_A| / ψ_A⁰`` (None if ψ_A⁰ = 0).
     growth : float or None
@@ -54,6 +76,14 @@ class SimulationResult:
         Dense solution (natural time), reference method only.
     experiment : Experiment or None
         The experiment that produced the result.
+    errors : dict or None
+        Estimated integration error of each headline value (:data:`ERROR_KEYS`, in the value's
+        unit; None where the value is None): ``2 |value(tol) - value(tol/100)|`` from a second
+        run at hundredfold tighter tolerances (:meth:`Experiment.tightened`,
+        :meth:`Experiment.estimated_error`), a bound of the error of this run when the
+        integration converges (measured against rtol 1e-13 on 1728 values: 1.6 to 2.6 times
+        the actual error in 98% of them, one at 0.42; tests/test_error_estimates.py). None with
+        ``Experiment.error_estimate=False``. Also as the attributes ``<name>_error``.
     """
 
     t: np.ndarray
@@ -66,6 +96,7 @@ class SimulationResult:
     window_name: str
     max_abs_psi_a: float
     t_max: float
+    at_window_end: bool
     amplification: float | None
     growth: float | None
     rate: float
@@ -80,9 +111,19 @@ class SimulationResult:
     method: str
     trajectory: Trajectory | None = None
     experiment: Experiment | None = None
+    errors: dict | None = None
+
+    def __getattr__(self, name):
+        # <key>_error for the keys of ERROR_KEYS (None without an estimate)
+        key = name.removesuffix("_error")
+        if name.endswith("_error") and key in ERROR_KEYS:
+            errors = self.__dict__.get("errors")
+            return None if errors is None else errors[key]
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     def summary(self) -> dict:
-        """JSON-able scalars (no arrays, no NaN)."""
+        """JSON-able scalars (no arrays, no NaN): the values, ``at_window_end`` and the error
+        estimates ``<name>_error`` (None without an estimate)."""
         keys = (
             "max_abs_psi_a",
             "amplification",
@@ -91,6 +132,7 @@ class SimulationResult:
             "t_snap_natural",
             "mu_snap",
             "t_max",
+            "at_window_end",
             "rate",
             "rate_natural",
             "mu0",
@@ -105,6 +147,8 @@ class SimulationResult:
         )
         out = {k: getattr(self, k) for k in keys}
         out["window"] = list(self.window)
+        for k in ERROR_KEYS:
+            out[f"{k}_error"] = getattr(self, f"{k}_error")
         return out
 
 
@@ -157,12 +201,14 @@ def simulate(experiment=None, /, **kwargs) -> SimulationResult:
         ``mu0``, ``dalpha``, ``psi_a0``, ``phase``, ``protocol``, ``t_ramp``, ``window``,
         ``model``, ``beta``, ``l0c``, ``alpha``, ``t_osc``, ``time_unit``, ``rtol``, ``atol``,
         ``method`` (``"reference"``: SciPy ``solve_ivp``; ``"fast"``: the compiled core) and
-        ``integrator``. ``simulate(0.05, dalpha=1e-3)`` and
+        ``integrator``, ``error_estimate``. ``simulate(0.05, dalpha=1e-3)`` and
         ``simulate(Experiment(rate=0.05, dalpha=1e-3))`` give bit-identical results.
 
     Returns
     -------
     SimulationResult
+        With ``error_estimate`` (the default) its ``errors`` come from a second run of the
+        same experiment at hundredfold tighter tolerances; the values are those of the first.
 
     Raises
     ------
@@ -172,6 +218,19 @@ def simulate(experiment=None, /, **kwargs) -> SimulationResult:
     """
     exp = as_experiment(experiment, kwargs)
     exp.rate_natural  # noqa: B018 - a simulation needs a rate: ParameterError if missing
+    res = _simulate_once(exp)
+    if not exp.error_estimate:
+        return res
+    fine = _simulate_once(exp.tightened())
+    errors = {}
+    for key in ERROR_KEYS:
+        a, b = getattr(res, key), getattr(fine, key)
+        errors[key] = None if a is None or b is None else float(exp.estimated_error(a, b))
+    return dataclasses.replace(res, errors=errors)
+
+
+def _simulate_once(exp):
+    """The result of one run of ``exp`` (no error estimate)."""
     if exp.method == "fast":
         return _simulate_fast(exp)
     traj = integrate(exp)
@@ -179,7 +238,7 @@ def simulate(experiment=None, /, **kwargs) -> SimulationResult:
     if isinstance(window, tuple):
         w, wname = window, "custom"
     else:
-        w, wname = (0.0, window_end(window, traj.t_snap, exp.t_osc)), window
+        w, wname = (0.0, traj.t_window), window
     vmax, tmax = max_abs_on(traj, 1, w[0], w[1])
     return _result(exp, traj, traj.t_snap, vmax, tmax, w, wname)
 
@@ -206,6 +265,7 @@ def _result(exp, traj, t_snap, vmax, tmax, w, wname, t=None, y=None, psi=None):
         window_name=wname,
         max_abs_psi_a=vmax,
         t_max=tmax / s,
+        at_window_end=bool(at_window_end(tmax, w[1])),
         amplification=vmax / exp.psi_a0 if exp.psi_a0 > 0 else None,
         growth=vmax / exp.dalpha if exp.dalpha != 0 else None,
         rate=exp.rate_natural * s,
@@ -287,7 +347,7 @@ def phase_envelope(
     phases = np.linspace(0.0, 2 * np.pi, nphase, endpoint=False)
 
     def val(ph):
-        return simulate(exp.replace(phase=float(ph))).max_abs_psi_a
+        return simulate(exp.replace(phase=float(ph), error_estimate=False)).max_abs_psi_a
 
     vals = np.array([val(p) for p in phases])
     i = int(np.argmax(vals))

@@ -28,7 +28,7 @@ from ._closed_form import (
     symmetric_equilibria,
 )
 from ._continuation import Branch, SpecialPoint, continue_branch
-from ._equilibrium import Equilibrium, Mode, accel, accel_jacobian
+from ._equilibrium import Equilibrium, Mode, accel, accel_jacobian, newton_equilibrium
 from ._models import MODELS, REDUCED_MODELS, coefficients, is_reduced, load, param_vector
 
 __all__ = [
@@ -54,6 +54,7 @@ __all__ = [
     "is_reduced",
     "load",
     "loss_of_inverted_state",
+    "newton_equilibrium",
     "natural_period",
     "oscillation_periods",
     "param_vector",

@@ -29,10 +29,28 @@ def _progress(total, enabled, desc):
     return tqdm(total=total, disable=not enabled, desc=desc, unit="run", leave=False)
 
 
-def _reference_case(exp) -> tuple:
-    """One reference-path experiment (top level so a process pool can pickle it)."""
+#: Values of every case whose integration error is estimated (``<name>_error`` variables).
+_ERROR_VALUES = ("max_abs_psi_a", "t_snap", "mu_snap", "t_max")
+
+
+def _reference_case(exp) -> dict:
+    """One reference-path experiment (top level so a process pool can pickle it); times in
+    natural time."""
     r = simulate(exp)
-    return r.max_abs_psi_a, r.t_snap_natural, r.mu_snap, r.t_max, r.t_snap
+    s = exp.unit_scale
+    out = {
+        "max_abs_psi_a": r.max_abs_psi_a,
+        "t_snap": r.t_snap_natural,
+        "mu_snap": r.mu_snap,
+        "t_max": r.t_max * s,  # simulate returns time_unit; stored natural here
+        "window_end": r.window[1] * s,
+        "at_window_end": r.at_window_end,
+    }
+    if r.errors is not None:
+        for key in _ERROR_VALUES:
+            err = r.errors[key]
+            out[f"{key}_error"] = err * s if key in ("t_snap", "t_max") else err
+    return out
 
 
 #: Defaults of a keyword call of :func:`sweep` where they differ from :class:`Experiment`'s.
@@ -92,9 +110,13 @@ def sweep(
     -------
     xarray.Dataset
         Dimensions ``(rate, dalpha, gamma | psi_a0, phase)``. Variables: ``max_abs_psi_a``,
-        ``t_snap``, ``mu_snap``, ``t_max`` (times in ``time_unit``), ``growth`` (``max|ψ_A|/δα̂``,
-        when no ``δα̂`` is 0), ``amplification`` (``max|ψ_A|/ψ_A⁰``, when no ``ψ_A⁰`` is 0); the
-        fast path adds ``psi_a_at_max`` (signed), ``f_min``, ``t_fmin`` (minimum of
+        ``t_snap``, ``mu_snap``, ``t_max``, ``window_end`` (times in ``time_unit``),
+        ``at_window_end`` (bool: the maximum lies on the window's end), ``growth``
+        (``max|ψ_A|/δα̂``, when no ``δα̂`` is 0), ``amplification`` (``max|ψ_A|/ψ_A⁰``, when no
+        ``ψ_A⁰`` is 0); with the experiment's ``error_estimate`` (default) the estimated
+        integration error ``<name>_error`` of each of these values (from a second run of every
+        case at hundredfold tighter tolerances, see :class:`~truss.dynamics.SimulationResult`);
+        the fast path adds ``psi_a_at_max`` (signed), ``f_min``, ``t_fmin`` (minimum of
         ``f = b1 - b2 μ + b3 ψ_S²`` over the window), ``nstep``, ``nfev``. Coordinates carry
         units in ``attrs["units"]``; the dataset's attrs record every setting.
     """
@@ -169,7 +191,7 @@ class _Grid:
         self.n = int(np.prod(self.shape))
 
 
-_TIME_KEYS = ("t_snap", "t_max", "t_fmin")
+_TIME_KEYS = ("t_snap", "t_max", "t_fmin", "window_end", "t_snap_error", "t_max_error")
 
 
 def _dataset(grid: _Grid, data: dict):
@@ -185,16 +207,28 @@ def _dataset(grid: _Grid, data: dict):
         vals = arr.reshape(grid.shape)
         data_vars[key] = (dims, vals / grid.scale if key in _TIME_KEYS else vals, attrs[key])
     vmax = data["max_abs_psi_a"].reshape(grid.shape)
+    err = data.get("max_abs_psi_a_error")
+    err = None if err is None else err.reshape(grid.shape)
     if np.all(grid.dalphas != 0):
-        g = vmax / grid.dalphas[None, :, None, None]
+        d = grid.dalphas[None, :, None, None]
+        g = vmax / d
         data_vars["growth"] = (dims, g, {"units": "1", "long_name": "growth G = max|psi_A|/dalpha"})
+        if err is not None:
+            data_vars["growth_error"] = (dims, err / np.abs(d), _error_attrs("growth G", "1"))
     if np.all(grid.amp_table > 0):
-        a = vmax / np.asarray(grid.amp_table)[None, :, :, None]
+        amp = np.asarray(grid.amp_table)[None, :, :, None]
+        a = vmax / amp
         data_vars["amplification"] = (
             dims,
             a,
             {"units": "1", "long_name": "amplification A = max|psi_A|/psi_a0"},
         )
+        if err is not None:
+            data_vars["amplification_error"] = (
+                dims,
+                err / amp,
+                _error_attrs("amplification A", "1"),
+            )
     return xr.Dataset(data_vars=data_vars, coords=_coords(grid, tu), attrs=_attrs(grid, tu))
 
 
@@ -232,9 +266,25 @@ def _coords(grid: _Grid, tu: str) -> dict:
     return coords
 
 
+def _error_attrs(what: str, units: str) -> dict:
+    return {
+        "units": units,
+        "long_name": f"estimated integration error of {what} (2 |value(tol) - value(tol/100)|)",
+    }
+
+
 def _variable_attrs(tu: str) -> dict:
     tunits = {"units": tu}
     return {
+        "window_end": dict(tunits, long_name="end of the window"),
+        "at_window_end": {
+            "units": "1",
+            "long_name": "max |psi_A| lies on the window's end (still growing when it closed)",
+        },
+        "max_abs_psi_a_error": _error_attrs("max |psi_A|", "1"),
+        "t_snap_error": _error_attrs("t_snap", tu),
+        "mu_snap_error": _error_attrs("mu_snap", "1"),
+        "t_max_error": _error_attrs("t_max", tu),
         "max_abs_psi_a": {"units": "1", "long_name": "max |psi_A| over the window"},
         "psi_a_at_max": {"units": "1", "long_name": "psi_A at the maximum of |psi_A| (signed)"},
         "t_snap": dict(tunits, long_name="snap instant (first upward zero of psi_S)"),
@@ -269,6 +319,7 @@ def _attrs(grid: _Grid, tu: str) -> dict:
         "atol": float(b.atol),
         "method": b.method,
         "integrator": "DOP853",
+        "error_estimate": int(b.error_estimate),
         "n_cases": grid.n,
         "vmtruss_version": __version__,
         "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
@@ -283,11 +334,14 @@ _FAST_KEYS = (
     "t_snap",
     "mu_snap",
     "t_max",
+    "window_end",
+    "at_window_end",
     "f_min",
     "t_fmin",
     "nstep",
     "nfev",
 )
+_DTYPES = {"nstep": np.int64, "nfev": np.int64, "at_window_end": bool}
 
 
 def _fast_inputs(grid: _Grid):
@@ -313,30 +367,40 @@ def _fast_inputs(grid: _Grid):
 def _run_fast(grid: _Grid, n_workers, progress, chunk):
     y0, params, rate = _fast_inputs(grid)
     n, exp0 = grid.n, grid.exps[0, 0]
-    out = {k: np.empty(n, dtype=np.int64 if k in ("nstep", "nfev") else float) for k in _FAST_KEYS}
-    with _progress(n, progress, "sweep (compiled)") as bar:
+    out = {k: np.empty(n, dtype=_DTYPES.get(k, float)) for k in _FAST_KEYS}
+    runs = [exp0] + ([exp0.tightened()] if exp0.error_estimate else [])
+    if len(runs) > 1:
+        out.update({f"{k}_error": np.empty(n) for k in _ERROR_VALUES})
+    with _progress(n * len(runs), progress, "sweep (compiled)") as bar:
         for s in range(0, n, chunk):
             e = min(n, s + chunk)
-            try:
-                res = integrate_fast_batch(
-                    exp0.model,
-                    y0[s:e],
-                    params[s:e],
-                    mu0=exp0.mu0,
-                    rate_natural=rate[s:e],
-                    protocol=exp0.protocol,
-                    t_ramp=exp0.t_ramp_natural,
-                    window=exp0.window_natural,
-                    t_osc=exp0.t_osc,
-                    rtol=exp0.rtol,
-                    atol=exp0.atol,
-                    n_threads=n_workers,
-                )
-            except (RuntimeError, ValueError) as exc:
-                raise type(exc)(_locate(exc, s, grid)) from None
+            res = []
+            for exp in runs:
+                try:
+                    res.append(
+                        integrate_fast_batch(
+                            exp.model,
+                            y0[s:e],
+                            params[s:e],
+                            mu0=exp.mu0,
+                            rate_natural=rate[s:e],
+                            protocol=exp.protocol,
+                            t_ramp=exp.t_ramp_natural,
+                            window=exp.window_natural,
+                            t_osc=exp.t_osc,
+                            rtol=exp.rtol,
+                            atol=exp.atol,
+                            n_threads=n_workers,
+                        )
+                    )
+                except (RuntimeError, ValueError) as exc:
+                    raise type(exc)(_locate(exc, s, grid)) from None
+                bar.update(e - s)
             for k in _FAST_KEYS:
-                out[k][s:e] = res[k]
-            bar.update(e - s)
+                out[k][s:e] = res[0][k]
+            if len(runs) > 1:
+                for k in _ERROR_VALUES:
+                    out[f"{k}_error"][s:e] = exp0.estimated_error(res[0][k], res[1][k])
     return out
 
 
@@ -375,14 +439,14 @@ def _run_reference(grid: _Grid, n_workers, progress):
 
     cases = _reference_cases(grid)
     n = len(cases)
-    out = {k: np.empty(n) for k in ("max_abs_psi_a", "t_snap", "mu_snap", "t_max")}
+    keys = ["max_abs_psi_a", "t_snap", "mu_snap", "t_max", "window_end", "at_window_end"]
+    if grid.base.error_estimate:
+        keys += [f"{k}_error" for k in _ERROR_VALUES]
+    out = {k: np.empty(n, dtype=_DTYPES.get(k, float)) for k in keys}
 
     def store(i, res):
-        vmax, t_snap_nat, mu_snap, t_max, _ = res
-        out["max_abs_psi_a"][i] = vmax
-        out["t_snap"][i] = t_snap_nat
-        out["mu_snap"][i] = mu_snap
-        out["t_max"][i] = t_max * grid.scale  # simulate returns time_unit; stored natural here
+        for k in keys:
+            out[k][i] = np.nan if res[k] is None else res[k]  # None: no snap in the window
 
     with _progress(n, progress, "sweep (reference)") as bar:
         if n_workers == 1 or n == 1:
