@@ -164,6 +164,8 @@ def main(argv=None) -> int:
             gamma=1.0,
             rtol=1e-8,
             atol=1e-11,
+            window="through-snap",
+            error_estimate=False,
             n_workers=args.threads,
             progress=False,
         ),

@@ -32,20 +32,18 @@ def main(argv=None) -> int:
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
     args = parser.parse_args(argv)
 
-    from truss.dynamics import critical_rate, simulate
+    from truss.dynamics import available_models, critical_rate, simulate
 
-    try:
-        from truss.dynamics import _fast
-
-        fast_models = set(_fast.available_models())
-    except Exception:  # noqa: BLE001 - the compiled path is optional here
-        fast_models = set()
+    fast_models = set(available_models())
 
     rep = 3 if args.quick else 7
     cases = [("linear", None), ("quartic", None), ("exact", 0.05)]
     rows = []
     for model, alpha in cases:
-        kw = dict(dalpha=1e-3, psi_a0=1e-3, phase=0.7, model=model, alpha=alpha)
+        # one run per timing: the error estimate (a second, tighter run) is timed separately
+        kw = dict(
+            dalpha=1e-3, psi_a0=1e-3, phase=0.7, model=model, alpha=alpha, error_estimate=False
+        )
         conv = simulate(0.08, rtol=1e-13, atol=1e-16, **kw).max_abs_psi_a
         for rtol in (1e-6, 1e-8, 1e-10):
             atol = 1e-3 * rtol
@@ -74,7 +72,11 @@ def main(argv=None) -> int:
                 row["fast_ms"] = t_fast * 1e3
                 row["ratio"] = t_ref / t_fast
             rows.append(row)
-    t_crit = _median_time(lambda: critical_rate(protocol="slow-manifold"), max(1, rep // 2))
+    # the critical rate: scan of min f, polished roots and the error estimates (refinement)
+    t_crit = {
+        p: _median_time(lambda p=p: critical_rate(protocol=p), max(1, rep // 2))
+        for p in ("adiabatic", "slow-manifold", "rest")
+    }
     if args.json:
         print(json.dumps({"trajectories": rows, "critical_rate_s": t_crit}, indent=2))
         return 0
@@ -91,7 +93,8 @@ def main(argv=None) -> int:
             f"{r['model']:8s} {a:>6s} {r['rtol']:7.0e} {r['steps']:6d} {r['ref_ms']:8.2f} "
             f"{r['ref_rel_err']:9.1e} {f:>8s} {q:>9s}"
         )
-    print(f"critical_rate(protocol='slow-manifold') (rtol 1e-12): {t_crit:.2f} s")
+    for p, t in t_crit.items():
+        print(f"critical_rate(protocol={p!r}) (rtol 1e-12, with error estimates): {t:.2f} s")
     return 0
 
 

@@ -24,7 +24,7 @@ from scipy.optimize import brentq
 
 from ..validation import ParameterError, as_choice, as_in_range, as_int_in_range
 from ._adiabatic import adiabatic_start
-from ._experiment import Experiment, as_experiment
+from ._experiment import ERROR_SAFETY, Experiment, as_experiment
 from ._protocols import mu_of_t, mudot_of_t
 from ._reference import Trajectory, integrate
 from ._roots import POINTS_PER_TURN, Scan, polish, scan_min_f
@@ -63,7 +63,7 @@ class CriticalRate:
         the requested ``time_unit``, with the tolerances used.
     rate_error, kappa_error, c_error : float
         Error estimates of ``rate``, ``kappa`` (same units) and ``c``: the sum of the changes
-        under a tenfold tighter integration tolerance, under the next lower start of the
+        under a hundredfold tighter integration tolerance, under the next lower start of the
         adiabatic protocol (its free oscillation), and the root's tolerance and residual;
         ``error_budget`` gives the parts of ``rate_error``.
     rate_all : tuple of float
@@ -205,7 +205,7 @@ def min_f(exp: Experiment, y0=None):
 #: Defaults of :func:`critical_rate` where they differ from :class:`Experiment`'s.
 CRITICAL_DEFAULTS = {"protocol": "adiabatic", "rtol": 1e-12, "atol": 1e-14}
 #: Safety factor of the tolerance part of the error estimates (see ``_errors``).
-SAFETY = 2.0
+SAFETY = ERROR_SAFETY
 #: The default search range of the critical rate, per t_osc.
 SEARCH_RANGE_T_OSC = (0.01, 1.0)
 
@@ -395,18 +395,18 @@ def _critical_result(exp, perfect, roots, scan, search, xtol) -> CriticalRate:
 def _errors(perfect: Experiment, rc: float, kappa: float, xtol: float) -> dict:
     """Error estimates of r_c and κ̂ (natural time) by refinement.
 
-    ``m'(r_c)`` from a centred difference (±1e-6 relative); the shifts of the root under a
-    tenfold tighter tolerance and (adiabatic) under the previous start are ``Δm / m'``. The
-    tolerance part is doubled (:data:`SAFETY`): the tighter run is not exact (DOP853's error
-    falls as ``tol^(7/8)``, so the shift alone underestimates by ~15 %) and the global error is
-    not monotonic in the tolerance.
+    ``m'(r_c)`` from a centred difference (±1e-6 relative); the shifts of the root under the
+    tighter tolerances of :meth:`Experiment.tightened` (a hundredfold) and (adiabatic) under
+    the previous start are ``Δm / m'``. The tolerance part is doubled (:data:`SAFETY`, the rule
+    of :meth:`Experiment.estimated_error`): DOP853's global error is not monotonic in the
+    tolerance, so the shift alone can underestimate it.
     """
     dr = 1e-6 * rc
     m_lo = min_f(perfect.replace(rate=rc - dr))[0]
     m_hi = min_f(perfect.replace(rate=rc + dr))[0]
     slope = (m_hi - m_lo) / (2 * dr)
     m0 = min_f(perfect.replace(rate=rc))[0]
-    tight = perfect.replace(rtol=perfect.rtol / 10, atol=perfect.atol / 10)
+    tight = perfect.tightened()
     k_tight, _, _ = _kappa(tight, rc)
     budget = {
         "tolerance": SAFETY * abs(min_f(tight.replace(rate=rc))[0] - m0) / abs(slope),

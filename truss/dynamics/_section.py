@@ -15,7 +15,7 @@ key                meaning                                default
 ``rate_max``       largest rate, per t_osc                2.0
 ``n_rates``        number of log-spaced rates             24
 ``nphase``         phases of the envelope (γ > 0)         8
-``window``         "to-snap", "through-snap"              "through-snap"
+``window``         a named window (``WINDOWS``)            "first-stroke"
 ``method``         "auto", "fast", "reference"            "auto"
 ``rtol``           integrator relative tolerance          1e-9
 ``critical_mu0``   μ0 values of the critical-rate scan    [0.3, 0.35, 0.4, 0.5, 0.6, 0.8]
@@ -34,7 +34,7 @@ import numpy as np
 from .. import statics
 from ..validation import ParameterError, as_choice, as_in_range, as_int_in_range
 from ._critical import critical_rate
-from ._protocols import PROTOCOLS, WINDOWS
+from ._protocols import DEFAULT_WINDOW, PROTOCOLS, WINDOWS
 
 __all__ = [
     "DEFAULTS",
@@ -55,7 +55,7 @@ DEFAULTS = {
     "rate_max": 2.0,
     "n_rates": 24,
     "nphase": 8,
-    "window": "through-snap",
+    "window": DEFAULT_WINDOW,
     "method": "auto",
     "rtol": 1e-9,
     "critical_mu0": [0.3, 0.35, 0.4, 0.5, 0.6, 0.8],
