@@ -70,7 +70,7 @@ class Experiment:
         Precursor amplitude ψ_A⁰ >= 0 (an angle in units of α; γ = ψ_A⁰/δα̂).
     phase : float
         Precursor phase φ in radians.
-    protocol : {"rest", "slow-manifold", "ramp"}
+    protocol : {"rest", "slow-manifold", "adiabatic", "ramp"}
         Start protocol.
     t_ramp : float
         Ramp duration of the ``"ramp"`` protocol, in ``time_unit`` (> 0).

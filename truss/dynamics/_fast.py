@@ -179,7 +179,7 @@ def integrate_fast(
     rate_natural : float
         Unloading rate ``r = |dμ/dt̂| > 0`` **per natural time** (a paper rate ``|μ̇|`` per
         ``t_osc`` is ``r = |μ̇| / t_osc``).
-    protocol : {"rest", "slow-manifold", "ramp"}
+    protocol : {"rest", "slow-manifold", "adiabatic", "ramp"}
         Start protocol; it fixes ``μ(t̂)`` (the initial state is the caller's).
     t_ramp : float
         Ramp duration ``T`` in natural time (``"ramp"`` only, > 0).

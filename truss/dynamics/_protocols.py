@@ -202,7 +202,7 @@ def mu_of_t(t, mu0: float, rate: float, protocol: str, t_ramp: float = 0.0):
         ``μ`` at ``t̂ = 0`` (dimensionless).
     rate : float
         Unloading rate magnitude ``r`` per natural time (``r > 0``).
-    protocol : {"rest", "slow-manifold", "ramp"}
+    protocol : {"rest", "slow-manifold", "adiabatic", "ramp"}
     t_ramp : float
         Ramp duration ``T`` in natural time (only used by ``"ramp"``; must be > 0 there).
 
