@@ -13,7 +13,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from truss.dynamics import PROTOCOLS
-from truss.validation import ParameterError, as_choice, as_in_range, as_int_in_range
+from truss.validation import (
+    ParameterError,
+    as_choice,
+    as_in_range,
+    as_int_in_range,
+    check_distinct,
+    check_scene_types,
+)
 
 from ._maxima import Extremum, envelope, temporal_max
 from ._scaling import CriticalEquation
@@ -63,6 +70,7 @@ def validate_scene_section(table: dict, prefix: str) -> dict:
         raise ParameterError(
             f"{prefix}.{unknown[0]} is not a known key (allowed: {', '.join(SCENE_DEFAULTS)})"
         )
+    check_scene_types(table, SCENE_DEFAULTS, prefix)
     out = {**SCENE_DEFAULTS, **table}
     p = prefix + "."
     out["c_source"] = as_choice(p + "c_source", out["c_source"], ("truss", "paper"))
@@ -91,6 +99,7 @@ def validate_scene_section(table: dict, prefix: str) -> dict:
     if not isinstance(g, list | tuple) or not 1 <= len(g) <= 50:
         raise ParameterError(f"{p}gammas must be a list of 1 to 50 numbers (got {g!r})")
     out["gammas"] = [as_in_range(f"{p}gammas[{k}]", x, -100.0, 100.0) for k, x in enumerate(g)]
+    check_distinct(f"{p}gammas", out["gammas"])
     return out
 
 

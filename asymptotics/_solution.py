@@ -19,10 +19,12 @@ w·S(τ) + a e(τ) + b o(τ) (real basis), S the slow solution for c = 1 (see :m
 
 from __future__ import annotations
 
+import math
+
 import mpmath as mp
 import numpy as np
 
-from truss.validation import ParameterError, as_choice, as_finite, as_positive
+from truss.validation import TAU_I_MAX, ParameterError, as_choice, as_finite, as_positive
 
 from . import _basis
 from ._precision import check_digits, working_dps
@@ -40,6 +42,14 @@ __all__ = [
 CONVENTIONS = ("consistent", "printed", "slow")
 BASES = ("d", "real")
 _WHICH = ("phi_da", "phi_osc", "psi")
+
+
+# TAU_I_MAX (truss.validation, 30) is the largest start time of the API, the CLI and scenes: the
+# cost of the closed form grows with τ_i (4.4 s for one temporal maximum at τ_i = 30, against
+# 0.5 s at τ_i = 8; τ_i = 200 takes minutes).
+#: The largest τ_i a solution accepts: :data:`TAU_I_MAX` plus the phase period of the
+#: phase-optimal scan, ``sqrt(TAU_I_MAX² + 4π)``.
+TAU_I_LIMIT: float = math.sqrt(TAU_I_MAX**2 + 4 * math.pi)
 
 
 def _as_c(c) -> float:
@@ -116,6 +126,11 @@ class CriticalSolution:
     def __init__(self, c, tau_i, *, convention="consistent", digits=30, basis="d", initial=None):
         self.c = _as_c(c)
         self.tau_i = as_positive("tau_i", tau_i)
+        if self.tau_i > TAU_I_LIMIT:
+            raise ParameterError(
+                f"tau_i must be a finite number in (0, {TAU_I_MAX:g}] (the phase-optimal scan "
+                f"reaches sqrt(tau_i^2 + 4 pi) = {TAU_I_LIMIT:.6g}) (got {tau_i!r})"
+            )
         if initial is not None:
             vals = []
             for k, v in enumerate(initial):

@@ -8,14 +8,24 @@ The folder is built under a temporary name beside the target and renamed into pl
 every section has succeeded, so a failed or interrupted run never leaves a half-written folder.
 An existing folder is replaced only if an earlier ``vmtruss run`` wrote it (it holds a
 ``summary.json`` whose ``generator`` is ``vmtruss``).
+
+Replacing is safe against SIGKILL at any moment: the new folder is built in
+``.NAME.partial-<pid>-XXXX``; the old one is renamed aside to ``.NAME.old-<pid>-<ns>``, the new
+one renamed in, and only then is the old one deleted. The target therefore always holds the old
+or the new complete results, except between the two renames, where the old results are the
+``.old`` folder. Every run first repairs what a killed run left beside its target: a lone
+``.old`` folder (target missing) is renamed back, and ``.partial``/``.old`` folders of processes
+that no longer exist are deleted. Nothing else beside the target is touched.
 """
 
 from __future__ import annotations
 
+import glob
 import importlib
 import json
 import os
 import pathlib
+import re
 import shutil
 import tempfile
 import time
@@ -30,15 +40,67 @@ __all__ = ["run_scene", "run_section"]
 _GENERATOR = "vmtruss"
 
 
-def _check_target(outdir: pathlib.Path) -> None:
-    if not outdir.exists():
-        return
-    marker = outdir / "summary.json"
+def _ours(folder: pathlib.Path) -> bool:
+    """Whether ``folder`` holds the complete results of a ``vmtruss run``."""
     try:
-        ours = json.loads(marker.read_text())["generator"] == _GENERATOR
+        return json.loads((folder / "summary.json").read_text())["generator"] == _GENERATOR
     except (OSError, ValueError, KeyError, TypeError):
-        ours = False
-    if not ours:
+        return False
+
+
+def _pid_alive(pid: int) -> bool:
+    """Whether process ``pid`` exists (POSIX; elsewhere only this process counts as alive)."""
+    if pid == os.getpid():
+        return True
+    if os.name != "posix" or pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # exists, owned by another user
+        return True
+    return True
+
+
+def _leftovers(outdir: pathlib.Path, kind: str) -> list[tuple[pathlib.Path, int]]:
+    """The ``.NAME.<kind>-<pid>-...`` folders beside ``outdir`` with their pids, oldest first."""
+    pattern = re.compile(rf"\.{re.escape(outdir.name)}\.{kind}-(\d+)-[A-Za-z0-9_]+\Z")
+    found = []
+    for path in glob.glob(glob.escape(str(outdir.parent / f".{outdir.name}.{kind}-")) + "*"):
+        path = pathlib.Path(path)
+        m = pattern.match(path.name)
+        if m is not None and path.is_dir() and not path.is_symlink():
+            found.append((path, int(m.group(1))))
+    # the last part of an .old name is its time in ns: sort by it, then by name
+    return sorted(found, key=lambda item: (_stamp(item[0].name), item[0].name))
+
+
+def _stamp(name: str) -> int:
+    tail = name.rsplit("-", 1)[-1]
+    return int(tail) if tail.isdigit() else 0
+
+
+def _recover(outdir: pathlib.Path) -> None:
+    """Repair what a killed run left beside ``outdir`` (see the module docstring)."""
+    olds = [(p, pid) for p, pid in _leftovers(outdir, "old") if not _pid_alive(pid)]
+    if not os.path.lexists(outdir):
+        # killed between "old aside" and "new in": the newest complete old folder is the target
+        complete = [p for p, _ in olds if _ours(p)]
+        if complete:
+            os.rename(complete[-1], outdir)
+    for path, _ in olds:
+        if path.exists():
+            shutil.rmtree(path, ignore_errors=True)
+    for path, pid in _leftovers(outdir, "partial"):
+        if not _pid_alive(pid):
+            shutil.rmtree(path, ignore_errors=True)
+
+
+def _check_target(outdir: pathlib.Path) -> None:
+    if not os.path.lexists(outdir):
+        return
+    if not _ours(outdir):
         raise ParameterError(
             f"output folder {outdir} exists and was not written by vmtruss run; "
             "choose another --out or remove it"
@@ -88,9 +150,14 @@ def run_scene(scene: Scene, outdir: str | os.PathLike, *, progress=None) -> dict
         The summary written to ``outdir/summary.json``.
     """
     outdir = pathlib.Path(outdir).resolve()
-    _check_target(outdir)
-    outdir.parent.mkdir(parents=True, exist_ok=True)
-    work = pathlib.Path(tempfile.mkdtemp(prefix=f".{outdir.name}.partial-", dir=outdir.parent))
+    prepare_target(outdir)
+    prefix = f".{outdir.name}.partial-{os.getpid()}-"
+    try:
+        work = pathlib.Path(tempfile.mkdtemp(prefix=prefix, dir=outdir.parent))
+    except OSError as exc:
+        raise ParameterError(
+            f"cannot write the results folder {outdir}: {exc.strerror or exc}"
+        ) from None
     try:
         summary = _summary_head(scene)
         lines = markdown.report_header(scene.name, scene.description)
@@ -106,13 +173,52 @@ def run_scene(scene: Scene, outdir: str | os.PathLike, *, progress=None) -> dict
         (work / "summary.json").write_text(
             json.dumps(summary, indent=2, allow_nan=False) + "\n", encoding="utf-8"
         )
-        if outdir.exists():
-            shutil.rmtree(outdir)
-        os.replace(work, outdir)
+        _move_into_place(work, outdir)
     except BaseException:
         shutil.rmtree(work, ignore_errors=True)
         raise
     return summary
+
+
+def prepare_target(outdir: str | os.PathLike) -> pathlib.Path:
+    """Check, before any computation, that ``outdir`` can be written by :func:`run_scene`.
+
+    Repairs what a killed run left beside it, refuses a target that exists and was not written
+    by ``vmtruss run``, and creates its parent folder. Raises :class:`ParameterError` with one
+    line naming the folder otherwise. Returns the resolved target.
+    """
+    outdir = pathlib.Path(outdir).resolve()
+    parent = outdir.parent
+    if parent.is_dir():
+        _recover(outdir)
+    _check_target(outdir)
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        reason = exc.strerror or str(exc)
+        if isinstance(exc, (FileExistsError, NotADirectoryError)):
+            reason = "a part of its path is a file, not a folder"
+        raise ParameterError(
+            f"cannot create the parent folder of the results folder {outdir}: {reason}"
+        ) from None
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ParameterError(f"cannot write the results folder {outdir}: {parent} is not writable")
+    return outdir
+
+
+def _move_into_place(work: pathlib.Path, outdir: pathlib.Path) -> None:
+    """Rename the finished ``work`` folder to ``outdir``, replacing an old one atomically."""
+    if not os.path.lexists(outdir):
+        os.rename(work, outdir)
+        return
+    old = outdir.parent / f".{outdir.name}.old-{os.getpid()}-{time.time_ns()}"
+    os.rename(outdir, old)
+    try:
+        os.rename(work, outdir)
+    except BaseException:
+        os.rename(old, outdir)
+        raise
+    shutil.rmtree(old, ignore_errors=True)
 
 
 def _summary_head(scene: Scene) -> dict:

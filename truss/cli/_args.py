@@ -21,6 +21,8 @@ __all__ = [
     "nonnegative",
     "in_range",
     "int_in_range",
+    "beta_type",
+    "l0c_type",
     "print_json",
     "add_experiment_file",
     "add_truss_parameters",
@@ -88,6 +90,16 @@ def int_in_range(name: str, lo=None, hi=None):
     return _typed(v.as_int_in_range, name, lo, hi)
 
 
+def beta_type(name: str = "--beta"):
+    """argparse ``type=`` for β in [1e-3, 1] (:data:`truss.validation.BETA_RANGE`)."""
+    return _typed(v.as_beta, name)
+
+
+def l0c_type(name: str = "--l0c"):
+    """argparse ``type=`` for L0C in [0.05, 4] (:data:`truss.validation.L0C_RANGE`)."""
+    return _typed(v.as_l0c, name)
+
+
 def print_json(obj) -> None:
     """Print ``obj`` as JSON (NaN/inf refused: they are never valid output)."""
     json.dump(obj, sys.stdout, indent=2, sort_keys=False, allow_nan=False)
@@ -119,13 +131,16 @@ def add_truss_parameters(p, *, experiment: bool = True) -> None:
     values themselves; otherwise None (see :func:`experiment_from_args`).
     """
     beta, l0c, t_osc = (None, None, None) if experiment else (BETA, L0C, T_OSC)
-    p.add_argument("--beta", type=positive("--beta"), default=beta, help=f"beta (default {BETA})")
-    p.add_argument("--l0c", type=positive("--l0c"), default=l0c, help=f"L0C (default {L0C})")
+    p.add_argument(
+        "--beta", type=beta_type(), default=beta, help=f"beta, in [0.001, 1] (default {BETA})"
+    )
+    p.add_argument("--l0c", type=l0c_type(), default=l0c, help=f"L0C, in [0.05, 4] (default {L0C})")
+    lo, hi = v.T_OSC_RANGE
     p.add_argument(
         "--t-osc",
-        type=positive("--t-osc"),
+        type=_typed(v.as_positive_in_range, "--t-osc", lo, hi),
         default=t_osc,
-        help=f"the time unit t_osc in natural time units (default {T_OSC})",
+        help=f"the time unit t_osc in natural time units, in [{lo:g}, {hi:g}] (default {T_OSC})",
     )
 
 
@@ -133,9 +148,9 @@ def add_start_options(p, *, protocol: str = "rest") -> None:
     """``--mu0``, ``--protocol`` and ``--t-ramp`` of an unloading experiment."""
     p.add_argument(
         "--mu0",
-        type=finite("--mu0"),
+        type=in_range("--mu0", None, v.MU0_MAX),
         default=None,
-        help="initial end-shortening, > mu_c (default 0.35)",
+        help=f"initial end-shortening, > mu_c and <= {v.MU0_MAX:g} (default 0.35)",
     )
     note = {
         "slow-manifold": " (no start-up oscillation to first order in the rate)",
@@ -189,9 +204,9 @@ def add_tolerances(p, *, rtol: float = 1e-10, atol: float = 1e-12) -> None:
     )
     p.add_argument(
         "--atol",
-        type=in_range("--atol", 0, 1e-2, lo_open=True),
+        type=in_range("--atol", v.ATOL_MIN, 1e-2),
         default=None,
-        help=f"absolute tolerance, in (0, 1e-2] (default {atol:g})",
+        help=f"absolute tolerance, in [{v.ATOL_MIN:g}, 1e-2] (default {atol:g})",
     )
 
 

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 from ..constants import BETA, L0C
 from ..dynamics import PROTOCOLS
-from ._args import finite, in_range, int_in_range, positive, print_json
+from ..validation import MU0_MAX, TAU_I_MAX
+from . import print_json
+from ._args import beta_type, finite, in_range, int_in_range, l0c_type, positive
 
 __all__ = ["register"]
 
@@ -22,7 +24,10 @@ def register(subparsers) -> None:
         "(truss.dynamics.critical_rate).",
     )
     p.add_argument(
-        "--tau-i", type=positive("--tau-i"), required=True, help="start time -tau_i (> 0)"
+        "--tau-i",
+        type=in_range("--tau-i", 0.0, TAU_I_MAX, lo_open=True),
+        required=True,
+        help=f"start time -tau_i, in (0, {TAU_I_MAX:g}]",
     )
     p.add_argument("--gamma", type=finite("--gamma"), default=0.0, help="gamma = psi_A0/dalpha")
     p.add_argument(
@@ -45,9 +50,14 @@ def register(subparsers) -> None:
         help="start protocol of the truss's critical trajectory (default adiabatic: the "
         "protocol-free critical rate)",
     )
-    p.add_argument("--mu0", type=positive("--mu0"), default=0.35, help="truss initial mu")
-    p.add_argument("--beta", type=positive("--beta"), default=BETA, help="truss beta")
-    p.add_argument("--l0c", type=positive("--l0c"), default=L0C, help="truss L0C")
+    p.add_argument(
+        "--mu0",
+        type=in_range("--mu0", 0.0, MU0_MAX, lo_open=True),
+        default=0.35,
+        help="truss initial mu",
+    )
+    p.add_argument("--beta", type=beta_type(), default=BETA, help="truss beta, in [0.001, 1]")
+    p.add_argument("--l0c", type=l0c_type(), default=L0C, help="truss L0C, in [0.05, 4]")
     p.add_argument(
         "--convention",
         choices=("consistent", "printed", "slow"),

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from ..constants import T_STAR
-from ._args import UserError, in_range, int_in_range, positive, print_json
+from . import print_json
+from ._args import UserError, in_range, int_in_range, positive
 
 __all__ = ["register"]
 

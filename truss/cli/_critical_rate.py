@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
+from . import print_json
 from ._args import (
     add_experiment_file,
     add_start_options,
     add_truss_parameters,
     experiment_from_args,
     in_range,
-    print_json,
 )
 
 

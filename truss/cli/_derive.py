@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from ..constants import BETA, L0C
-from ._args import positive, print_json
+from . import print_json
+from ._args import beta_type, l0c_type
 
 _KEYS = ("a0", "a1", "a2", "a3", "a4", "b1", "b2", "b3", "b4")
 
@@ -20,15 +21,15 @@ def register(subparsers) -> None:
     )
     p.add_argument(
         "--beta",
-        type=positive("--beta"),
+        type=beta_type(),
         default=BETA,
-        help="bending stiffness beta = 3B/(alpha^2 k l0^2), > 0 (default: %(default)s)",
+        help="bending stiffness beta = 3B/(alpha^2 k l0^2), in [0.001, 1] (default: %(default)s)",
     )
     p.add_argument(
         "--l0c",
-        type=positive("--l0c"),
+        type=l0c_type(),
         default=L0C,
-        help="length ratio L0C = l0c/l0, > 0 (default: %(default)s)",
+        help="length ratio L0C = l0c/l0, in [0.05, 4] (default: %(default)s)",
     )
     out = p.add_mutually_exclusive_group()
     out.add_argument(

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from ._args import UserError, finite, in_range, int_in_range, nonnegative, positive, print_json
+from . import print_json
+from ._args import UserError, finite, in_range, int_in_range, nonnegative, positive
 
 __all__ = ["register"]
 

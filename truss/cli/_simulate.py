@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from ..validation import DALPHA_MAX, PSI_A0_MAX
+from . import print_json
 from ._args import (
     add_experiment_file,
     add_model_options,
@@ -14,7 +16,6 @@ from ._args import (
     in_range,
     nonnegative,
     positive,
-    print_json,
 )
 
 
@@ -36,15 +37,16 @@ def register(subparsers) -> None:
     )
     p.add_argument(
         "--dalpha",
-        type=finite("--dalpha"),
+        type=in_range("--dalpha", -DALPHA_MAX, DALPHA_MAX),
         default=None,
-        help="imperfection dalpha = delta alpha / alpha (default 0)",
+        help=f"imperfection dalpha = delta alpha / alpha, |dalpha| <= {DALPHA_MAX:g} (default 0)",
     )
     p.add_argument(
         "--psi-a0",
-        type=nonnegative("--psi-a0"),
+        type=in_range("--psi-a0", 0.0, PSI_A0_MAX),
         default=None,
-        help="precursor amplitude psi_A^0 >= 0 (default 0; exclusive with --gamma)",
+        help=f"precursor amplitude psi_A^0 in [0, {PSI_A0_MAX:g}] (default 0; exclusive with "
+        "--gamma)",
     )
     p.add_argument(
         "--gamma",

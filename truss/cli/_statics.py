@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from ._args import add_truss_parameters, finite, in_range, print_json
+from ..validation import DALPHA_MAX, MU0_MAX
+from . import print_json
+from ._args import add_truss_parameters, in_range
 
 
 def register(subparsers) -> None:
@@ -18,16 +20,16 @@ def register(subparsers) -> None:
     add_truss_parameters(p, experiment=False)
     p.add_argument(
         "--mu",
-        type=finite("--mu"),
+        type=in_range("--mu", -MU0_MAX, MU0_MAX),
         default=0.25,
-        help="end-shortening at which periods are computed (default 0.25)",
+        help=f"end-shortening at which periods are computed, |mu| <= {MU0_MAX:g} (default 0.25)",
     )
     p.add_argument(
         "--dalpha",
-        type=finite("--dalpha"),
+        type=in_range("--dalpha", -DALPHA_MAX, DALPHA_MAX),
         default=0.0,
         help="imperfection dalpha = delta alpha / alpha for the imperfect fold and "
-        "the periods (default 0)",
+        f"the periods, |dalpha| <= {DALPHA_MAX:g} (default 0)",
     )
     p.add_argument(
         "--calibrate",

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from . import print_json
 from ._args import (
     add_experiment_file,
     add_model_options,
@@ -13,7 +14,6 @@ from ._args import (
     add_truss_parameters,
     experiment_from_args,
     int_in_range,
-    print_json,
 )
 from ._simulate import add_no_error_estimate, window_end_warning
 
@@ -102,7 +102,8 @@ def register(subparsers) -> None:
         "--out",
         default=None,
         metavar="FILE.nc",
-        help="write the dataset to this NetCDF file (atomically)",
+        help="write the dataset to this NetCDF file (atomically; its folder must exist; checked "
+        "before the sweep starts)",
     )
     add_experiment_file(p)
     p.add_argument("--json", action="store_true", help="print a one-object JSON summary")
@@ -114,6 +115,32 @@ def _finite_or_none(x):
 
     x = float(x)
     return x if math.isfinite(x) else None
+
+
+_NETCDF_SUFFIXES = (".nc", ".nc4", ".h5")
+
+
+def check_out_file(out) -> None:
+    """Check, before any computation, that ``--out`` names a NetCDF file that can be written:
+    the right suffix, not an existing directory, in an existing writable folder."""
+    import os
+    import pathlib
+
+    from ._args import UserError
+
+    text = str(out)
+    if not text.endswith(_NETCDF_SUFFIXES):
+        raise UserError(f"--out must name a NetCDF file ending in .nc (got {text!r})")
+    path = pathlib.Path(text)
+    if path.is_dir():
+        raise UserError(f"--out {text!r} is a directory; name a file in it, e.g. {text}/sweep.nc")
+    parent = path.parent if str(path.parent) else pathlib.Path(".")
+    if not parent.exists():
+        raise UserError(f"--out {text!r}: the folder {str(parent)!r} does not exist")
+    if not parent.is_dir():
+        raise UserError(f"--out {text!r}: {str(parent)!r} is not a folder")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise UserError(f"--out {text!r}: the folder {str(parent)!r} is not writable")
 
 
 def _sweep(sweep, phase_grid, exp, args):
@@ -144,8 +171,8 @@ def _main(args) -> int:
 
     if args.gamma is not None and args.psi_a0 is not None:
         raise UserError("give --gamma or --psi-a0, not both")
-    if args.out is not None and not str(args.out).endswith((".nc", ".nc4", ".h5")):
-        raise UserError(f"--out must name a NetCDF file ending in .nc (got {args.out!r})")
+    if args.out is not None:
+        check_out_file(args.out)
     exp = experiment_from_args(args, SWEEP_DEFAULTS, skip=("dalpha", "psi_a0", "phase"))
     t0 = time.perf_counter()
     try:
@@ -160,7 +187,10 @@ def _main(args) -> int:
             to_save = ds.assign(
                 envelope_max_abs_psi_a=env["max_abs_psi_a"], envelope_best_phase=env["best_phase"]
             )
-        save_netcdf(to_save, args.out)
+        try:
+            save_netcdf(to_save, args.out)
+        except OSError as exc:  # e.g. the folder vanished or the disk is full meanwhile
+            raise UserError(f"cannot write --out {args.out!r}: {exc.strerror or exc}") from None
     vmax = ds["max_abs_psi_a"]
     k = np.unravel_index(int(np.argmax(vmax.values)), vmax.shape)
     best = {d: float(ds[d].values[i]) for d, i in zip(vmax.dims, k, strict=True)}

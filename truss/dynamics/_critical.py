@@ -22,7 +22,13 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from ..validation import ParameterError, as_choice, as_in_range, as_int_in_range
+from ..validation import (
+    RATE_RANGE_T_OSC,
+    ParameterError,
+    as_choice,
+    as_in_range,
+    as_int_in_range,
+)
 from ._adiabatic import adiabatic_start
 from ._experiment import ERROR_SAFETY, Experiment, as_experiment
 from ._protocols import mu_of_t, mudot_of_t
@@ -259,6 +265,7 @@ def critical_rate(
     as_choice("model", exp.model, ("linear", "quartic"))
     resolution = as_int_in_range("resolution", resolution, 4, 1000)
     as_in_range("rtol", exp.rtol, 0.0, 1e-6, lo_open=True)
+    xtol = as_in_range("xtol", xtol, 0.0, 1e-3, lo_open=True)
     perfect = exp.replace(
         rate=None,
         time_unit="natural",
@@ -276,7 +283,7 @@ def critical_rate(
 
     scan, search = None, None
     if bracket is not None:
-        lo, hi = _user_bracket(bracket, exp.unit_scale)
+        lo, hi = _user_bracket(bracket, exp)
         mlo, mhi = m(lo), m(hi)
         if np.signbit(mlo) == np.signbit(mhi):
             scale = exp.unit_scale
@@ -290,35 +297,58 @@ def critical_rate(
         lo, hi = _search_range(exp, rate_range)
         search = (lo * exp.unit_scale, hi * exp.unit_scale)
         scan = scan_min_f(perfect, lo, hi, points_per_turn=resolution)
-        roots = _roots_of_scan(m, scan, xtol)
+        roots = _roots_of_scan(m, scan, xtol, exp)
     return _critical_result(exp, perfect, roots, scan, search, xtol)
 
 
-def _user_bracket(bracket, scale):
-    """The user's bracket in natural-time rates (sorted, both > 0)."""
-    lo, hi = sorted(float(b) / scale for b in bracket)
-    if not lo > 0:
-        raise ParameterError(f"bracket rates must be > 0 (got {bracket})")
-    return lo, hi
+def _rate_pair(name: str, pair, exp: Experiment):
+    """A pair of rates ``lo < hi`` (per ``time_unit``) inside the rate range of the experiment
+    (:data:`truss.validation.RATE_RANGE_T_OSC`), in natural time."""
+    try:
+        a, b = pair
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be a pair of rates (lo, hi) (got {pair!r})") from None
+    unit = exp.time_unit
+    r_lo, r_hi = (r * exp.unit_scale / exp.t_osc for r in RATE_RANGE_T_OSC)
+    lo = as_in_range(f"{name}[0] (per {unit})", a, r_lo, r_hi)
+    hi = as_in_range(f"{name}[1] (per {unit})", b, r_lo, r_hi)
+    if not lo < hi:
+        raise ParameterError(f"{name} must be sorted, lo < hi (got {pair!r})")
+    return lo / exp.unit_scale, hi / exp.unit_scale
+
+
+def _user_bracket(bracket, exp: Experiment):
+    """The user's bracket in natural-time rates (lo < hi, both in the rate range)."""
+    return _rate_pair("bracket", bracket, exp)
 
 
 def _search_range(exp: Experiment, rate_range):
     """The searched rates in natural time: the user's range or 0.01 … 1 per t_osc."""
     if rate_range is None:
         return tuple(r / exp.t_osc for r in SEARCH_RANGE_T_OSC)
-    lo, hi = sorted(float(r) / exp.unit_scale for r in rate_range)
-    if not (lo > 0 and np.isfinite(hi)):
-        raise ParameterError(f"rate_range must be two finite rates > 0 (got {rate_range})")
-    return lo, hi
+    return _rate_pair("rate_range", rate_range, exp)
 
 
-def _roots_of_scan(m, scan: Scan, xtol: float) -> list[float]:
+def _roots_of_scan(m, scan: Scan, xtol: float, exp: Experiment | None = None) -> list[float]:
     brackets = scan.brackets()
     if not brackets:
         lo, hi = scan.rates[0], scan.rates[-1]
+        scale, unit = (1.0, "natural time") if exp is None else (exp.unit_scale, exp.time_unit)
+        hint = "pass rate_range"
+        if exp is not None and np.all(scan.min_f < 0):
+            from .. import statics
+
+            mu_loss, loss = statics.loss_of_inverted_state(exp.coefficients)
+            what = "mu_c" if loss == "pitchfork" else "mu*"
+            hint = (
+                f"mu0 = {exp.mu0:g} starts too close to {what} = {mu_loss:.6g} for this search "
+                "range (f < 0 is reached at every rate); raise mu0 or pass a rate_range of "
+                "faster rates"
+            )
         raise ParameterError(
-            f"min f does not change sign between the rates {lo:.6g} and {hi:.6g} per natural "
-            f"time (min f = {scan.min_f[0]:.3g} … {scan.min_f[-1]:.3g}); pass rate_range"
+            f"min f does not change sign between the rates {lo * scale:.6g} and "
+            f"{hi * scale:.6g} per {unit} (min f = {scan.min_f[0]:.3g} … "
+            f"{scan.min_f[-1]:.3g}); {hint}"
         )
     widen = 0.5 * float(np.min(np.diff(scan.rates)))
     return sorted(polish(m, a, b, xtol=xtol, widen=widen) for a, b in brackets)

@@ -24,14 +24,24 @@ import numpy as np
 from .. import statics
 from ..constants import BETA, L0C, T_OSC
 from ..validation import (
+    ATOL_MIN,
+    DALPHA_MAX,
+    MU0_MAX,
+    PSI_A0_MAX,
+    RATE_RANGE_T_OSC,
+    T_OSC_RANGE,
+    T_RAMP_MAX_UNLOADINGS,
     ParameterError,
+    as_beta,
     as_choice,
     as_finite,
     as_in_range,
+    as_l0c,
     as_nonnegative,
     as_positive,
+    as_positive_in_range,
 )
-from ._protocols import DEFAULT_WINDOW, PROTOCOLS, WINDOWS
+from ._protocols import DEFAULT_WINDOW, MU_STOP, PROTOCOLS, T_STOP_EXTRA, WINDOWS, t_stop
 
 __all__ = ["Experiment", "TIME_UNITS", "METHODS", "INTEGRATORS", "as_experiment"]
 
@@ -46,6 +56,9 @@ RTOL_FLOOR: float = 100 * float(np.finfo(float).eps)
 #: The error estimate: ``ERROR_SAFETY |value(tol) - value(tol / ERROR_TIGHTENING)|``.
 ERROR_TIGHTENING: float = 100.0
 ERROR_SAFETY: float = 2.0
+#: A window pair ends no later than this many times the protocol's stop time
+#: ``(μ0 - MU_STOP)/rate + T_STOP_EXTRA`` (natural time).
+WINDOW_MAX_UNLOADINGS: float = 10.0
 
 
 @dataclass(frozen=True)
@@ -59,38 +72,42 @@ class Experiment:
     ----------
     rate : float, optional
         Unloading rate ``|dμ/dt| > 0`` per ``time_unit`` (the paper's ``|μ̇|`` per ``t_osc`` by
-        default). Optional only for computations that choose the rate themselves (the critical
-        rate, a sweep's rate axis).
+        default), in 1e-5 … 1e3 per t_osc. Optional only for computations that choose the rate
+        themselves (the critical rate, a sweep's rate axis).
     mu0 : float
         Initial end-shortening μ0 = δl/(α² l) (dimensionless), above the loss of stability of
-        the inverted state (μ_c for the paper's truss).
+        the inverted state (μ_c for the paper's truss), at most 20.
     dalpha : float
-        Imperfection δα̂ = δα/α (dimensionless; the clamps are at α(1 ± δα̂/2)).
+        Imperfection δα̂ = δα/α (dimensionless; the clamps are at α(1 ± δα̂/2)), |δα̂| <= 1.
     psi_a0 : float
-        Precursor amplitude ψ_A⁰ >= 0 (an angle in units of α; γ = ψ_A⁰/δα̂).
+        Precursor amplitude ψ_A⁰ in [0, 1000] (an angle in units of α; γ = ψ_A⁰/δα̂).
     phase : float
         Precursor phase φ in radians.
     protocol : {"rest", "slow-manifold", "adiabatic", "ramp"}
         Start protocol.
     t_ramp : float
-        Ramp duration of the ``"ramp"`` protocol, in ``time_unit`` (> 0).
+        Ramp duration of the ``"ramp"`` protocol, in ``time_unit`` (> 0, at most 10 unloading
+        times ``(μ0 - MU_STOP)/rate``).
     window : str or (float, float)
         Window of the reported ``max|ψ_A|``: a named window (default ``"first-stroke"``, up to
         the end of the snap stroke; see :mod:`truss.dynamics._protocols`) or ``(start, end)``
-        in ``time_unit``.
+        in ``time_unit`` (ending no later than :data:`WINDOW_MAX_UNLOADINGS` = 10 times the
+        time at which μ reaches ``MU_STOP``, plus ``T_STOP_EXTRA``).
     model : {"linear", "quartic", "exact"}
         Model level: the paper's linear-in-ψ_A equations, the full quartic reduced model, or the
         exact truss at finite α.
     beta, l0c : float
-        β = 3B/(α² k l0²) and L0C = l0c/l0 (dimensionless, > 0).
+        β = 3B/(α² k l0²) in [1e-3, 1] and L0C = l0c/l0 in [0.05, 4] (dimensionless; see
+        :mod:`truss.validation` for the measurements behind the ranges).
     alpha : float, optional
         Clamp angle α in radians, in (0, 1); required by, and only by, the exact model.
     t_osc : float
-        The time unit t_osc in natural time units (> 0; the paper's 9.477).
+        The time unit t_osc in natural time units, in [0.1, 1000] (the paper's 9.477).
     time_unit : {"t_osc", "natural"}
         Unit of ``rate``, ``t_ramp``, a window pair and of the times reported.
     rtol, atol : float
-        Integrator tolerances (SciPy's error norm, both paths), each in (0, 1e-2].
+        Integrator tolerances (SciPy's error norm, both paths): rtol in (0, 1e-2], atol in
+        [1e-30, 1e-2].
     method : {"reference", "fast"}
         SciPy ``solve_ivp`` or the compiled core (``truss._odecore``).
     integrator : {"DOP853", "RK45", "Radau", "BDF", "LSODA"}
@@ -154,10 +171,12 @@ class Experiment:
     def tightened(self) -> Experiment:
         """The experiment of the error estimate: ``rtol`` and ``atol`` divided by
         :data:`ERROR_TIGHTENING` (100; ``rtol`` not below :data:`RTOL_FLOOR`, SciPy's floor
-        ``100 ε``), without an estimate of its own."""
+        ``100 ε``, ``atol`` not below ``ATOL_MIN``), without an estimate of its own."""
         k = ERROR_TIGHTENING
         return self.replace(
-            rtol=max(self.rtol / k, RTOL_FLOOR), atol=self.atol / k, error_estimate=False
+            rtol=max(self.rtol / k, RTOL_FLOOR),
+            atol=max(self.atol / k, ATOL_MIN),
+            error_estimate=False,
         )
 
     @staticmethod
@@ -294,30 +313,71 @@ def _check_names(changes) -> None:
 def _validated(e: Experiment) -> dict:
     """Normalised field values; raises :class:`ParameterError` naming the first bad one."""
     time_unit = as_choice("time_unit", e.time_unit, TIME_UNITS)
-    t_osc = as_positive("t_osc", e.t_osc)
+    t_osc = as_positive_in_range("t_osc", e.t_osc, *T_OSC_RANGE)
     scale = t_osc if time_unit == "t_osc" else 1.0
     unit = "t_osc" if time_unit == "t_osc" else "natural time"
     v = {"time_unit": time_unit, "t_osc": t_osc}
-    v["rate"] = None if e.rate is None else as_positive(f"rate (per {unit})", e.rate)
+    v["rate"] = None if e.rate is None else _rate(e.rate, unit, t_osc / scale)
     v["model"] = as_choice("model", e.model, statics.MODELS)
     v["protocol"] = as_choice("protocol", e.protocol, PROTOCOLS)
     v["mu0"] = as_finite("mu0", e.mu0)
-    v["dalpha"] = as_finite("dalpha", e.dalpha)
+    if v["mu0"] > MU0_MAX:
+        raise ParameterError(f"mu0 must be a finite number <= {MU0_MAX:g} (got {e.mu0!r})")
+    v["dalpha"] = as_in_range("dalpha", e.dalpha, -DALPHA_MAX, DALPHA_MAX)
     v["psi_a0"] = as_nonnegative("psi_a0", e.psi_a0)
+    v["psi_a0"] = as_in_range("psi_a0", v["psi_a0"], 0.0, PSI_A0_MAX)
     v["phase"] = as_finite("phase (radians)", e.phase)
-    v["beta"] = as_positive("beta", e.beta)
-    v["l0c"] = as_positive("l0c", e.l0c)
+    v["beta"] = as_beta("beta", e.beta)
+    v["l0c"] = as_l0c("l0c", e.l0c)
     v["t_ramp"] = as_positive(f"t_ramp (in {time_unit} units)", e.t_ramp)
+    if v["protocol"] == "ramp":
+        v["t_ramp"] = _t_ramp(v["t_ramp"], v["rate"], v["mu0"], time_unit, t_osc / scale)
     v["alpha"] = _alpha(v["model"], e.alpha)
     v["window"] = _window(e.window, time_unit, scale)
-    for name in ("rtol", "atol"):
-        v[name] = as_in_range(name, getattr(e, name), 0.0, 1e-2, lo_open=True)
+    if isinstance(v["window"], tuple) and v["rate"] is not None:
+        t_unload = t_stop(v["mu0"], v["rate"] / scale, v["protocol"], v["t_ramp"] * scale)
+        w_max = WINDOW_MAX_UNLOADINGS * t_unload / scale
+        if v["window"][1] > w_max:
+            raise ParameterError(
+                f"window end (in {time_unit} units) must be <= {w_max:.6g}, "
+                f"{WINDOW_MAX_UNLOADINGS:g} times the time at which mu reaches {MU_STOP:g} "
+                f"(plus {T_STOP_EXTRA:g} natural time units) at this rate (got {v['window'][1]!r})"
+            )
+    v["rtol"] = as_in_range("rtol", e.rtol, 0.0, 1e-2, lo_open=True)
+    v["atol"] = as_in_range("atol", e.atol, ATOL_MIN, 1e-2)
     v["method"] = as_choice("method", e.method, METHODS)
     v["integrator"] = as_choice("integrator", e.integrator, INTEGRATORS)
     if not isinstance(e.error_estimate, bool | np.bool_):
         raise ParameterError(f"error_estimate must be True or False (got {e.error_estimate!r})")
     v["error_estimate"] = bool(e.error_estimate)
     return v
+
+
+def _rate(rate, unit: str, t_osc_in_unit: float) -> float:
+    """The rate in its physical range :data:`RATE_RANGE_T_OSC` (per t_osc), in ``unit``."""
+    lo, hi = (r / t_osc_in_unit for r in RATE_RANGE_T_OSC)
+    x = as_positive(f"rate (per {unit})", rate)
+    if not lo <= x <= hi:
+        r_lo, r_hi = RATE_RANGE_T_OSC
+        extra = "" if unit == "t_osc" else f" ({r_lo:g} to {r_hi:g} per t_osc)"
+        raise ParameterError(
+            f"rate (per {unit}) must be a finite number in [{lo:.6g}, {hi:.6g}]{extra} "
+            f"(got {rate!r})"
+        )
+    return x
+
+
+def _t_ramp(t_ramp: float, rate, mu0: float, time_unit: str, t_osc_in_unit: float) -> float:
+    """A ramp no longer than :data:`T_RAMP_MAX_UNLOADINGS` unloading times (mu0 - MU_STOP)/rate
+    (at the slowest rate of the range when the rate is not given)."""
+    r = rate if rate is not None else RATE_RANGE_T_OSC[0] / t_osc_in_unit
+    t_max = T_RAMP_MAX_UNLOADINGS * max(mu0 - MU_STOP, 0.0) / r
+    if t_ramp > t_max:
+        raise ParameterError(
+            f"t_ramp (in {time_unit} units) must be <= {t_max:.6g}, {T_RAMP_MAX_UNLOADINGS:g} "
+            f"times the unloading time (mu0 - ({MU_STOP:g}))/rate (got {t_ramp!r})"
+        )
+    return t_ramp
 
 
 def _alpha(model: str, alpha):
@@ -358,8 +418,9 @@ def _check_start(e: Experiment) -> None:
         mu_star, _ = statics.fold_closed_form(e.coefficients)
         what = "mu_c" if loss == "pitchfork" else "mu*"
         raise ParameterError(
-            f"mu0 must be > {what} = {mu_loss:.6g} (the inverted state loses stability there; the "
-            f"symmetric fold is at mu* = {mu_star:.6g}) (got {e.mu0})"
+            f"mu0 must be > {what} = {mu_loss:.6g} for beta = {e.beta:g}, l0c = {e.l0c:g} (the "
+            f"inverted state loses stability there; the symmetric fold is at mu* = "
+            f"{mu_star:.6g}); raise mu0, or change beta or l0c (got mu0 = {e.mu0})"
         )
 
 

@@ -15,14 +15,20 @@ terminal in the second segment) and the first ``dψ_S/dt̂ = 0`` after the snap
 from __future__ import annotations
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import solve_ivp as _solve_ivp
 from scipy.optimize import brentq
 
 from .. import statics
 from ._experiment import INTEGRATORS, Experiment
 from ._protocols import T_STOP_EXTRA, mu_of_t, t_stop, window_end, window_mu_level
 
-__all__ = ["INTEGRATORS", "Trajectory", "integrate", "max_abs_on"]
+__all__ = [
+    "INTEGRATORS",
+    "IntegrationBudgetExceeded",
+    "Trajectory",
+    "integrate",
+    "max_abs_on",
+]
 
 
 class Trajectory:
@@ -81,15 +87,39 @@ class Trajectory:
         return mu_of_t(t, e.mu0, e.rate_natural, e.protocol, e.t_ramp_natural)
 
 
+#: Budget of one ``solve_ivp`` call in right-hand-side evaluations:
+#: ``RHS_BUDGET_BASE + RHS_BUDGET_PER_TIME × (length of the interval, natural time)``. Measured
+#: work: 1-3 evaluations per natural time unit for the reduced models at the default
+#: tolerances, about 160 for β = 1, L0C = 4 and about 210 for the exact truss at α = 0.05 with
+#: Radau; the budget is reached only when the step size collapses.
+RHS_BUDGET_BASE: int = 200_000
+RHS_BUDGET_PER_TIME: float = 5_000.0
+
+
+class IntegrationBudgetExceeded(RuntimeError):
+    """The reference integration used more right-hand-side evaluations than its budget."""
+
+
 def _rhs_factory(exp: Experiment):
     mod = exp.module
     p = list(exp.params(exp.mu0))
     i_mu = mod.PARAMS.index("mu")
     e = exp
+    calls = [0, 0]  # evaluations so far, budget
 
     def rhs(t, y):
+        calls[0] += 1
+        if calls[0] > calls[1]:
+            raise IntegrationBudgetExceeded(
+                f"reference integration stopped at t = {t:.6g} (natural time) after {calls[1]} "
+                "right-hand-side evaluations, its budget for this interval: the step size "
+                "collapsed (a stiff or diverging trajectory); loosen rtol/atol, try an implicit "
+                "integrator, or shorten the window"
+            )
         p[i_mu] = mu_of_t(t, e.mu0, e.rate_natural, e.protocol, e.t_ramp_natural)
         return mod.rhs(t, y, *p)
+
+    rhs.calls = calls
 
     def jac(t, y):
         p[i_mu] = mu_of_t(t, e.mu0, e.rate_natural, e.protocol, e.t_ramp_natural)
@@ -214,6 +244,16 @@ def integrate(exp: Experiment, y0=None, *, stop_at_snap=False) -> Trajectory:
     t_end = float(sol2.t_events[0][0])
     segments.append((t_snap, t_end, sol2.sol))
     return Trajectory(exp, segments, t_snap, t_end)
+
+
+def solve_ivp(rhs, span, y0, **kw):
+    """``scipy.integrate.solve_ivp`` with the evaluation budget of ``rhs`` (from
+    :func:`_rhs_factory`) reset for the interval ``span``."""
+    budget = getattr(rhs, "calls", None)
+    if budget is not None:
+        budget[0] = 0
+        budget[1] = int(RHS_BUDGET_BASE + RHS_BUDGET_PER_TIME * abs(span[1] - span[0]))
+    return _solve_ivp(rhs, span, y0, **kw)
 
 
 def _check(sol):

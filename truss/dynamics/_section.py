@@ -32,7 +32,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import statics
-from ..validation import ParameterError, as_choice, as_in_range, as_int_in_range
+from ..validation import (
+    ParameterError,
+    as_choice,
+    as_in_range,
+    as_int_in_range,
+    check_distinct,
+    check_scene_types,
+)
 from ._critical import critical_rate
 from ._protocols import DEFAULT_WINDOW, PROTOCOLS, WINDOWS
 
@@ -69,7 +76,8 @@ def _as_list(prefix, key, value, check):
         raise ParameterError(f"{prefix}.{key} must be a non-empty list of numbers (got {value!r})")
     if len(value) > 20:
         raise ParameterError(f"{prefix}.{key} must have at most 20 entries (got {len(value)})")
-    return [check(f"{prefix}.{key}[{i}]", v) for i, v in enumerate(value)]
+    out = [check(f"{prefix}.{key}[{i}]", v) for i, v in enumerate(value)]
+    return check_distinct(f"{prefix}.{key}", out)
 
 
 def validate_scene_section(table: dict, prefix: str = "dynamics") -> dict:
@@ -87,6 +95,7 @@ def validate_scene_section(table: dict, prefix: str = "dynamics") -> dict:
             raise ParameterError(
                 f"{prefix}.{key} is not a known key (allowed: {', '.join(sorted(DEFAULTS))})"
             )
+    check_scene_types(table, DEFAULTS, prefix)
     out = {**DEFAULTS, **table}
     p = prefix
     out["model_level"] = as_choice(f"{p}.model_level", out["model_level"], ("linear", "quartic"))

@@ -26,6 +26,8 @@ import numpy as np
 
 from ..constants import T_STAR as _T_STAR
 from ..validation import (
+    RATE_RANGE_T_OSC,
+    T_RAMP_MAX_UNLOADINGS,
     ParameterError,
     as_choice,
     as_finite,
@@ -128,13 +130,14 @@ class Protocol:
         Initial end-shortening μ0 = ΔL/(α²L) of the inverted state (must exceed the fold, ≈ 0.247;
         the stable inverted state needs μ0 > μ_c ≈ 1/4).
     rate : float
-        Unloading rate |μ̇| per t* (> 0): μ(t) = μ0 − rate·t for t ≥ t_hold.
+        Unloading rate |μ̇| per t*, in [1e-5, 1e3] (the truss's range per t_osc): μ(t) = μ0 −
+        rate·t for t ≥ t_hold.
     loading : {"symmetric", "one-end"}
         Both ends moving at half speed (the paper's simulations), or the right end only (the
         experiments' linear motor; its sudden start excites precursor oscillations).
     t_ramp : float
         0: sudden start of the end speed; > 0: the speed ramps up as s(u) = u²(3 − 2u),
-        u = t/t_ramp (the truss "ramp" protocol).
+        u = t/t_ramp (the truss "ramp" protocol). At most 10 unloading times mu0/rate.
     t_hold : float
         Ends held at μ0 for 0 ≤ t < t_hold before unloading (0 by default).
     force : float
@@ -191,9 +194,19 @@ class Protocol:
         # no inverted equilibrium of the shallow inextensible arch exists below its fold
         mu0 = as_in_range("mu0", self.mu0, shallow_fold()[1], 10.0, lo_open=True)
         s(self, "mu0", mu0)
-        s(self, "rate", as_positive("rate", self.rate))
+        rate = as_positive("rate", self.rate)
+        s(self, "rate", as_in_range("rate (per t*)", rate, *RATE_RANGE_T_OSC))
         s(self, "loading", as_choice("loading", self.loading, LOADINGS))
-        s(self, "t_ramp", as_nonnegative("t_ramp", self.t_ramp))
+        # a ramp longer than a few unloading times mu0/rate is not an unloading (a hold, used
+        # for free oscillations with t_max, is not bounded)
+        t_max = T_RAMP_MAX_UNLOADINGS * mu0 / self.rate
+        t_ramp = as_nonnegative("t_ramp", self.t_ramp)
+        if t_ramp > t_max:
+            raise ParameterError(
+                f"t_ramp (t* units) must be <= {t_max:.6g}, {T_RAMP_MAX_UNLOADINGS:g} times "
+                f"the unloading time mu0/rate (got {self.t_ramp!r})"
+            )
+        s(self, "t_ramp", t_ramp)
         s(self, "t_hold", as_nonnegative("t_hold", self.t_hold))
         s(self, "force", as_finite("force", self.force))
         s(self, "force_start", as_nonnegative("force_start", self.force_start))

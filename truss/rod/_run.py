@@ -27,8 +27,28 @@ def equilibrium(arch: ArchSpec, mu: float, *, branch: str = "inverted") -> dict:
     branch = as_choice("branch", branch, BRANCHES)
     proto = Protocol(mu0=mu) if branch == "inverted" else None
     cfg = make_config(arch, proto, mu0=float(mu), branch=BRANCHES.index(branch))
-    with translate_errors():
-        return core().equilibrium(cfg)
+    try:
+        with translate_errors():
+            return core().equilibrium(cfg)
+    except ParameterError as exc:
+        if "below the fold" in str(exc) and arch.n_nodes < COARSE_NODES:
+            raise ParameterError(_coarse_message(arch, f"at mu0 = {float(mu):g}")) from None
+        raise
+
+
+#: Below this many nodes a failed static solve of the inverted state is blamed on the mesh: the
+#: discrete fold lies measurably above the fine-mesh one (alpha = 0.1: mu* = 0.2865 with 13
+#: nodes, 0.2756 with 15, about 0.26 with 21; with 11 or fewer no branch reaches mu = 0.30),
+#: and Newton from the continuum shape fails at mu = 0.3 with 21 nodes.
+COARSE_NODES: int = 41
+
+
+def _coarse_message(arch: ArchSpec, where: str) -> str:
+    return (
+        f"no stable inverted equilibrium found {where} with n_nodes = {arch.n_nodes}: on a "
+        "coarse mesh the fold lies above the fine-mesh mu* = 0.24705 and the static solve can "
+        "fail above it; increase n_nodes or start higher"
+    )
 
 
 def _mirror_score(vec, n_nodes):
@@ -163,6 +183,34 @@ def inverted_branch(arch: ArchSpec, mus) -> dict:
         return core().equilibrium_path(cfg, [float(m) for m in mus])
 
 
+def _branch_from(arch: ArchSpec, mu_start: float) -> dict:
+    """The inverted branch from ``mu_start`` down to 0.2. On a coarse mesh Newton from the
+    continuum shape can fail at ``mu_start`` although the discrete branch exists there: the
+    continuation then starts higher (up to ``mu_start + 0.3``) and keeps the part from
+    ``mu_start`` down; a clear error naming ``n_nodes`` if that fails too."""
+    grid = list(np.linspace(mu_start, 0.2, 201))
+    path = _try_branch(arch, grid)
+    for hi in (mu_start + 0.05, mu_start + 0.1, mu_start + 0.2, mu_start + 0.3):
+        if path is not None and len(path["mu"]):
+            return path
+        prefix = list(np.linspace(hi, mu_start, 21)[:-1])
+        full = _try_branch(arch, prefix + grid)
+        if full is not None and len(full["mu"]) > len(prefix):
+            path = {k: v[len(prefix) :] for k, v in full.items()}
+    if path is not None and len(path["mu"]):
+        return path
+    raise ParameterError(_coarse_message(arch, f"at mu_start = {mu_start:g}"))
+
+
+def _try_branch(arch: ArchSpec, mus):
+    try:
+        return inverted_branch(arch, mus)
+    except ParameterError as exc:
+        if "below the fold" in str(exc):
+            return None
+        raise
+
+
 def _lowest_eigenvalue(arch, mu, q):
     from scipy.linalg import eig_banded
 
@@ -185,11 +233,13 @@ def critical_mu(arch: ArchSpec, *, mu_start: float = 0.30, xtol: float = 1e-9) -
     Brent's method along the continuation; the mode is antisymmetric for δα̂ = 0)."""
     from scipy.optimize import brentq
 
-    path = inverted_branch(arch, np.linspace(mu_start, 0.2, 201))
+    path = _branch_from(arch, mu_start)
     mus, qs = path["mu"], path["q"]
     lam = np.array([_lowest_eigenvalue(arch, m, q) for m, q in zip(mus, qs, strict=True)])
     neg = np.nonzero(lam < 0)[0]
-    if neg.size == 0 or neg[0] == 0:
+    if neg.size and neg[0] == 0:
+        raise ParameterError(_coarse_message(arch, f"at mu_start = {mu_start:g}"))
+    if neg.size == 0:
         raise RodSolverError("no loss of stability found on the inverted branch")
     i = int(neg[0])
     q_ref = qs[i - 1]
@@ -218,7 +268,7 @@ def fold_mu(arch: ArchSpec, *, mu_start: float = 0.30, xtol: float = 1e-7) -> fl
     """μ*: the smallest μ with an inverted equilibrium on the branch continued from μ_start
     (bisection on the existence of a Newton solution continued from the neighbouring state;
     for δα̂ = 0 the symmetric branch)."""
-    path = inverted_branch(arch, np.linspace(mu_start, 0.2, 201))
+    path = _branch_from(arch, mu_start)
     mus, qs = path["mu"], path["q"]
     ok = [0]
     for j in range(1, len(mus)):

@@ -32,7 +32,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..validation import ParameterError, as_choice, as_in_range, as_int_in_range
+from ..validation import (
+    ParameterError,
+    as_choice,
+    as_in_range,
+    as_int_in_range,
+    check_scene_types,
+)
 from ._check import check
 from ._model import ArchSpec, Protocol
 from ._run import run
@@ -85,6 +91,7 @@ def validate_scene_section(table: dict, prefix: str) -> dict:
     if not isinstance(table, dict):
         raise ParameterError(f"{prefix} must be a table (got {table!r})")
     out = dict(DEFAULTS)
+    check_scene_types({k: v for k, v in table.items() if k in DEFAULTS}, DEFAULTS, prefix)
     for key, value in table.items():
         name = f"{prefix}.{key}"
         if key not in DEFAULTS:

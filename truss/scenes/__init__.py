@@ -17,7 +17,14 @@ import re
 import tomllib
 from dataclasses import dataclass, field
 
-from ..validation import ParameterError, as_positive
+from ..validation import (
+    T_OSC_RANGE,
+    ParameterError,
+    as_beta,
+    as_l0c,
+    as_positive_in_range,
+    check_scene_types,
+)
 
 __all__ = ["Scene", "load_scene", "shipped_scenes", "SECTION_PROVIDERS"]
 
@@ -81,9 +88,15 @@ def _validate_model(table) -> dict:
     if not isinstance(table, dict):
         raise ParameterError("model must be a table")
     _check_keys(table, MODEL_DEFAULTS, "model")
+    check_scene_types(table, MODEL_DEFAULTS, "model")
     model = dict(MODEL_DEFAULTS)
+    checks = {
+        "beta": as_beta,
+        "l0c": as_l0c,
+        "t_osc": lambda n, x: as_positive_in_range(n, x, *T_OSC_RANGE),
+    }
     for key, value in table.items():
-        model[key] = as_positive(f"model.{key}", value)
+        model[key] = checks[key](f"model.{key}", value)
     return model
 
 
@@ -146,8 +159,9 @@ def _validate(data: dict, path: pathlib.Path | None) -> Scene:
         enabled = table.pop("enabled", True)
         if not isinstance(enabled, bool):
             raise ParameterError(f"{key}.enabled must be true or false (got {enabled!r})")
-        if not enabled:
-            continue
         module = importlib.import_module(module_name)
-        sections[key] = module.validate_scene_section(table, key)
+        # a disabled section is checked too (unknown keys, types, ranges), but not run
+        checked = module.validate_scene_section(table, key)
+        if enabled:
+            sections[key] = checked
     return Scene(name=name, description=description, source=path, model=model, sections=sections)

@@ -13,7 +13,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..constants import BETA, L0C, MU_C, MU_STAR, T_OSC
-from ..validation import ParameterError, as_choice, as_finite, as_positive
+from ..validation import (
+    DALPHA_MAX,
+    MU0_MAX,
+    ParameterError,
+    as_beta,
+    as_choice,
+    as_finite,
+    as_in_range,
+    as_l0c,
+    as_positive,
+)
 from . import _closed_form as cf
 from ._continuation import Branch, continue_branch
 from ._equilibrium import Equilibrium, analyse, newton_equilibrium
@@ -115,6 +125,21 @@ class CriticalPoints:
     loss: str
 
 
+def _truss(beta, l0c) -> tuple[float, float]:
+    """β and L0C in their physical ranges (:mod:`truss.validation`)."""
+    return as_beta("beta", beta), as_l0c("l0c", l0c)
+
+
+#: Largest |μ| of the statics API: ten times MU0_MAX, because the adiabatic start of an
+#: experiment solves for equilibria up to μ0 + 32 (``truss.dynamics._adiabatic.MAX_LIFT``).
+MU_MAX: float = 10 * MU0_MAX
+
+
+def _mu(mu) -> float:
+    """An end-shortening with |μ| <= MU_MAX."""
+    return as_in_range("mu", mu, -MU_MAX, MU_MAX)
+
+
 def natural_period(mu: float = 0.25, *, beta: float = BETA, l0c: float = L0C) -> float:
     """Period (natural time units) of the symmetric mode of the natural state of the reduced
     model at ``mu`` (δα̂ = 0). At ``μ = 1/4`` this is the paper's ``t_osc``."""
@@ -129,6 +154,7 @@ def natural_period(mu: float = 0.25, *, beta: float = BETA, l0c: float = L0C) ->
 
 def critical_points(*, beta: float = BETA, l0c: float = L0C) -> CriticalPoints:
     """μ_c, μ* (closed forms in a_i, b_i) and the natural-state period ``t_osc``."""
+    beta, l0c = _truss(beta, l0c)
     coef = coefficients(beta, l0c)
     try:
         mu_c, psi_c = cf.pitchfork_closed_form(coef)
@@ -208,8 +234,9 @@ def equilibrium(
     """
     as_choice("state", state, _STATES)
     as_choice("model", model, MODELS)
-    mu = as_finite("mu", mu)
-    dalpha = as_finite("dalpha", dalpha)
+    mu = _mu(mu)
+    dalpha = as_in_range("dalpha", dalpha, -DALPHA_MAX, DALPHA_MAX)
+    beta, l0c = _truss(beta, l0c)
     coef = coefficients(beta, l0c)
     mod = load(model)
     z = _reduced_guess(state, mu, coef)
@@ -339,7 +366,7 @@ def imperfect_fold(
     out = np.empty_like(d)
     cp = critical_points(beta=beta, l0c=l0c)
     for i, di in enumerate(d):
-        as_finite("dalpha", di)
+        as_in_range("dalpha", di, -DALPHA_MAX, DALPHA_MAX)
         if di == 0:
             out[i] = cp.mu_loss
             continue
@@ -388,6 +415,9 @@ def oscillation_periods(
         (in units of ``t_osc``).
     """
     t_osc = as_positive("t_osc", t_osc)
+    beta, l0c = _truss(beta, l0c)
+    mu = _mu(mu)
+    dalpha = as_in_range("dalpha", dalpha, -DALPHA_MAX, DALPHA_MAX)
     rows = []
     for state in ("inverted", "natural"):
         try:
@@ -429,6 +459,13 @@ def calibrate(
 
     mu_c = as_positive("mu_c", mu_c)
     mu_star = as_positive("mu_star", mu_star)
+    try:
+        guess = tuple(guess)
+        guess = (as_beta("guess[0] (beta)", guess[0]), as_l0c("guess[1] (l0c)", guess[1]))
+    except (TypeError, IndexError, ValueError) as exc:
+        if isinstance(exc, ParameterError):
+            raise
+        raise ParameterError(f"guess must be a pair (beta, l0c) (got {guess!r})") from None
     if not mu_c > mu_star:
         raise ParameterError(f"mu_c must be > mu_star (got mu_c={mu_c}, mu_star={mu_star})")
 

@@ -44,7 +44,12 @@ def parse_grid(text: str, name: str) -> np.ndarray:
 
 def as_axis(name: str, values, *, positive: bool = False, nonnegative: bool = False) -> np.ndarray:
     """A validated 1-D float axis (scalars become length-1 axes; no duplicates, finite)."""
-    a = np.atleast_1d(np.asarray(values, dtype=float))
+    try:
+        a = np.atleast_1d(np.asarray(values, dtype=float))
+    except (TypeError, ValueError):
+        raise ParameterError(
+            f"{name} must be a number or a sequence of numbers (got {values!r})"
+        ) from None
     if a.ndim != 1 or a.size == 0:
         raise ParameterError(f"{name} must be a scalar or a non-empty 1-D sequence")
     if not np.all(np.isfinite(a)):

@@ -4,17 +4,53 @@ from __future__ import annotations
 
 import os
 import pathlib
+import re
 import tempfile
 
 __all__ = ["save_netcdf", "load_netcdf"]
 
 
+def _pid_alive(pid: int) -> bool:
+    """Whether process ``pid`` exists (POSIX; elsewhere only this process counts as alive)."""
+    if pid == os.getpid():
+        return True
+    if os.name != "posix" or pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # exists, owned by another user
+        return True
+    return True
+
+
+def _remove_stale_temporaries(path: pathlib.Path) -> None:
+    """Remove ``.NAME.<pid>-XXXX.tmp`` files beside ``path`` left by killed writers of the same
+    target (their process no longer exists); other files are never touched."""
+    pattern = re.compile(rf"\.{re.escape(path.name)}\.(\d+)-[A-Za-z0-9_]+\.tmp\Z")
+    try:
+        entries = list(os.scandir(path.parent))
+    except OSError:
+        return
+    for entry in entries:
+        m = pattern.match(entry.name)
+        if m is None or _pid_alive(int(m.group(1))):
+            continue
+        try:
+            if entry.is_file(follow_symlinks=False):
+                os.unlink(entry.path)
+        except OSError:
+            pass
+
+
 def save_netcdf(ds, path) -> pathlib.Path:
     """Write ``ds`` to ``path`` (NetCDF4/HDF5 via h5netcdf) atomically.
 
-    The data are written to a temporary file in the same directory, which is then renamed onto
-    ``path`` (``os.replace``): a reader never sees a half-written file, and an interrupted write
-    leaves any previous file intact.
+    The data are written to a temporary file ``.NAME.<pid>-XXXX.tmp`` in the same directory,
+    which is then renamed onto ``path`` (``os.replace``): a reader never sees a half-written
+    file, and an interrupted write leaves any previous file intact. Temporary files of the same
+    target left by a killed process (SIGKILL, power loss) are removed first.
 
     Returns
     -------
@@ -23,7 +59,10 @@ def save_netcdf(ds, path) -> pathlib.Path:
     """
     path = pathlib.Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    _remove_stale_temporaries(path)
+    fd, tmp = tempfile.mkstemp(
+        prefix=f".{path.name}.{os.getpid()}-", suffix=".tmp", dir=path.parent
+    )
     os.close(fd)
     try:
         ds.to_netcdf(tmp, engine="h5netcdf")

@@ -434,6 +434,34 @@ def _reference_cases(grid: _Grid) -> list:
     ]
 
 
+def _die_with_parent(parent_pid: int) -> None:
+    """Initializer of the reference path's worker processes: make each worker die with the
+    process that started it, even when that one is killed with SIGKILL (which runs no cleanup
+    and would otherwise leave the workers blocked on their queue forever).
+
+    On Linux the kernel sends the worker SIGKILL when its parent exits
+    (``prctl(PR_SET_PDEATHSIG, SIGKILL)``; strictly, when the parent *thread* that started the
+    worker exits, which is the thread running the sweep, alive as long as the pool). Elsewhere
+    this is a no-op, and the workers of a killed sweep may keep running until they are ended by
+    hand.
+    """
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        import ctypes
+        import signal
+
+        pr_set_pdeathsig = 1  # <linux/prctl.h>
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(pr_set_pdeathsig, int(signal.SIGKILL), 0, 0, 0)
+    except (OSError, AttributeError):  # no libc prctl: keep the default behaviour
+        return
+    if os.getppid() != parent_pid:  # the parent died before prctl took effect
+        os._exit(1)
+
+
 def _run_reference(grid: _Grid, n_workers, progress):
     from concurrent.futures import ProcessPoolExecutor
 
@@ -457,7 +485,12 @@ def _run_reference(grid: _Grid, n_workers, progress):
             import multiprocessing as mp
 
             ctx = mp.get_context("spawn")
-            with ProcessPoolExecutor(max_workers=n_workers, mp_context=ctx) as pool:
+            with ProcessPoolExecutor(
+                max_workers=n_workers,
+                mp_context=ctx,
+                initializer=_die_with_parent,
+                initargs=(os.getpid(),),
+            ) as pool:
                 chunksize = max(1, n // (8 * n_workers))
                 for i, res in enumerate(pool.map(_reference_case, cases, chunksize=chunksize)):
                     store(i, res)
