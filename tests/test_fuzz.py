@@ -10,6 +10,7 @@ status 0 or 2 and never a traceback.
 from __future__ import annotations
 
 import math
+import pathlib
 import time
 
 import pytest
@@ -96,8 +97,9 @@ def test_cli_exits_cleanly_whatever_the_value(option, value, capsys):
     out, err = capsys.readouterr()
     assert status in (0, 2), (argv, status, err)
     assert "Traceback" not in err and "Traceback" not in out, argv
+    assert not any(pathlib.Path.cwd().iterdir()), argv  # no file written, whatever happened
     if status == 2:
-        assert option in err or option.lstrip("-").replace("-", "_") in err, (argv, err)
+        assert option in err, (argv, err)
     assert time.perf_counter() - start < HANG_GUARD, argv
 
 

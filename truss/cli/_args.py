@@ -261,5 +261,19 @@ def experiment_from_args(args, defaults: dict | None = None, *, skip=(), **fixed
                 f"--experiment: unknown field(s) {', '.join(unknown)} in {path} "
                 f"(allowed: {', '.join(sorted(fields))})"
             )
-        return as_experiment(None, {**base, **given, **fixed})
-    return as_experiment(None, {**given, **fixed}, defaults)
+        return _named_as_options(as_experiment, {**base, **given, **fixed}, None, given)
+    return _named_as_options(as_experiment, {**given, **fixed}, defaults, given)
+
+
+def _named_as_options(build, fields: dict, defaults, given: dict):
+    """``build(None, fields, defaults)``, with an error about a field the command line gave
+    naming its option (``rate ...`` becomes ``--rate ...``), as the user wrote it."""
+    try:
+        return build(None, fields, defaults)
+    except v.ParameterError as exc:
+        msg = str(exc)
+        for name in given:
+            if re.match(rf"{name}\b(?![_-])", msg):
+                msg = "--" + name.replace("_", "-") + msg[len(name) :]
+                break
+        raise v.ParameterError(msg) from None
