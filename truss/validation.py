@@ -30,6 +30,7 @@ __all__ = [
     "DALPHA_MAX",
     "PSI_A0_MAX",
     "T_RAMP_MAX_UNLOADINGS",
+    "T_RAMP_MIN_T_OSC",
     "TAU_I_MAX",
     "ATOL_MIN",
 ]
@@ -61,7 +62,9 @@ __all__ = [
 #   of the linear model scale dalpha up to 1), psi_a0 <= 1000 (the scenes allow gamma <= 1000
 #   with dalpha <= 0.5, the tests use psi_a0 = 30; at 1000 one run takes 0.04 s and max|psi_A|
 #   stays finite).
-# * t_ramp <= 10 unloading times (mu0 - MU_STOP)/rate of the experiment.
+# * t_ramp <= 10 unloading times (mu0 - MU_STOP)/rate of the experiment, and >= 1e-6 t_osc: a
+#   shorter ramp is a sudden start to the integrator, and t/t_ramp overflows at 1e-320 (found by
+#   the fuzz tests: mu_snap came out inf).
 BETA_RANGE: tuple[float, float] = (1e-3, 1.0)
 L0C_RANGE: tuple[float, float] = (0.05, 4.0)
 T_OSC_RANGE: tuple[float, float] = (0.1, 1000.0)
@@ -70,6 +73,7 @@ MU0_MAX: float = 20.0
 DALPHA_MAX: float = 1.0
 PSI_A0_MAX: float = 1000.0
 T_RAMP_MAX_UNLOADINGS: float = 10.0
+T_RAMP_MIN_T_OSC: float = 1e-6
 #: Smallest absolute tolerance: below it DOP853's first step underflows (atol = 1e-320 fails at
 #: t = 0; 1e-30 computes, measured on both paths).
 ATOL_MIN: float = 1e-30

@@ -31,6 +31,7 @@ from ..validation import (
     RATE_RANGE_T_OSC,
     T_OSC_RANGE,
     T_RAMP_MAX_UNLOADINGS,
+    T_RAMP_MIN_T_OSC,
     ParameterError,
     as_beta,
     as_choice,
@@ -372,6 +373,12 @@ def _t_ramp(t_ramp: float, rate, mu0: float, time_unit: str, t_osc_in_unit: floa
     (at the slowest rate of the range when the rate is not given)."""
     r = rate if rate is not None else RATE_RANGE_T_OSC[0] / t_osc_in_unit
     t_max = T_RAMP_MAX_UNLOADINGS * max(mu0 - MU_STOP, 0.0) / r
+    t_min = T_RAMP_MIN_T_OSC * t_osc_in_unit
+    if t_ramp < t_min:
+        raise ParameterError(
+            f"t_ramp (in {time_unit} units) must be >= {t_min:.6g} ({T_RAMP_MIN_T_OSC:g} t_osc; "
+            f"a shorter ramp is a sudden start: use protocol 'rest') (got {t_ramp!r})"
+        )
     if t_ramp > t_max:
         raise ParameterError(
             f"t_ramp (in {time_unit} units) must be <= {t_max:.6g}, {T_RAMP_MAX_UNLOADINGS:g} "
