@@ -100,6 +100,36 @@ def source_root():
     return SOURCE_ROOT
 
 
+# Each test runs in its own empty directory (below), so a relative PYTHONPATH (a source-tree
+# run: ``PYTHONPATH=. pytest``) is made absolute once, for every subprocess a test starts.
+if os.environ.get("PYTHONPATH"):
+    os.environ["PYTHONPATH"] = os.pathsep.join(
+        map(os.path.abspath, os.environ["PYTHONPATH"].split(os.pathsep))
+    )
+
+
+@pytest.fixture
+def run_cpp(tmp_path, source_root):
+    """``run_cpp(code) -> stdout``: compile a C++17 program against the headers of ``cpp/``
+    (``-Wall -Wextra -Werror``) with the compiler the build uses, run it and return its output.
+    The compiler is a required tool: its absence fails the test."""
+    import shutil
+    import subprocess
+
+    cxx = shutil.which(os.environ.get("CXX", "c++")) or shutil.which("g++")
+    assert cxx, "no C++ compiler found (set CXX); the package cannot be built without one"
+
+    def run(code: str) -> str:
+        src, exe = tmp_path / "check.cpp", tmp_path / "check"
+        src.write_text(code)
+        flags = ["-std=c++17", "-O1", "-Wall", "-Wextra", "-Werror"]
+        cmd = [cxx, *flags, "-I", str(source_root / "cpp"), str(src), "-o", str(exe)]
+        subprocess.run(cmd, check=True)
+        return subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout
+
+    return run
+
+
 @pytest.fixture(autouse=True)
 def _run_in_a_temporary_directory(tmp_path_factory, monkeypatch):
     """Run each test in an empty directory: nothing is written into the checkout, and

@@ -13,22 +13,12 @@ from truss.cli import OutputError, check_finite, main
 _CODE = "import sys; from truss.cli import main; sys.exit(main())"
 
 
-def _env():
-    env = dict(os.environ)
-    if env.get("PYTHONPATH"):  # a source-tree run: keep it valid in another cwd
-        env["PYTHONPATH"] = os.pathsep.join(
-            map(os.path.abspath, env["PYTHONPATH"].split(os.pathsep))
-        )
-    return env
-
-
 def _cli(*args, cwd=None, timeout=60):
     return subprocess.run(
         [sys.executable, "-c", _CODE, *args],
         capture_output=True,
         text=True,
         cwd=cwd,
-        env=_env(),
         timeout=timeout,
     )
 
@@ -43,7 +33,6 @@ def test_broken_pipe_is_quiet():
             stdout=w,
             stderr=subprocess.PIPE,
             text=True,
-            env=_env(),
             timeout=60,
         )
     finally:

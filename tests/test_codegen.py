@@ -1,8 +1,6 @@
 """Generated numerical code against the symbolic expressions, and regeneration."""
 
 import importlib
-import os
-import shutil
 import subprocess
 import sys
 import textwrap
@@ -16,13 +14,6 @@ from truss import symbolic as S  # noqa: E402
 from truss.codegen import MODEL_NAMES, load_coefficients, load_model  # noqa: E402
 
 PARAMS = {"mu": (0.1, 0.5), "dalpha": (-0.3, 0.3), "alpha": (0.05, 0.4)}
-
-
-def _cxx() -> str:
-    """The C++ compiler the build uses (a required tool: its absence fails the test)."""
-    cxx = shutil.which(os.environ.get("CXX", "c++")) or shutil.which("g++")
-    assert cxx, "no C++ compiler found (set CXX); the package cannot be built without one"
-    return cxx
 
 
 def _random_point(level, rng):
@@ -280,7 +271,7 @@ def test_generated_modules_import_only_numpy_and_math():
         assert imports <= {"math", "numpy"}, imports
 
 
-def test_cpp_headers_match_python(tmp_path, rng, source_root):
+def test_cpp_headers_match_python(rng, run_cpp):
     cases = {level: _random_point(level, rng) for level in MODEL_NAMES}
     lines = ["#include <cstdio>"]
     lines += [f'#include "generated/{level}.h"' for level in MODEL_NAMES]
@@ -302,33 +293,7 @@ def test_cpp_headers_match_python(tmp_path, rng, source_root):
             "  }",
         ]
     lines += ["  return 0;", "}"]
-    src = tmp_path / "check.cpp"
-    src.write_text("\n".join(lines))
-    exe = tmp_path / "check"
-    subprocess.run(
-        [
-            _cxx(),
-            "-std=c++17",
-            "-O1",
-            "-Wall",
-            "-Wextra",
-            "-Werror",
-            "-I",
-            str(source_root / "cpp"),
-            str(src),
-            "-o",
-            str(exe),
-        ],
-        check=True,
-    )
-    out = np.array(
-        [
-            float(v)
-            for v in subprocess.run(
-                [str(exe)], check=True, capture_output=True, text=True
-            ).stdout.split()
-        ]
-    )
+    out = np.array([float(v) for v in run_cpp("\n".join(lines)).split()])
     expected = []
     for level, (y, p) in cases.items():
         mod = load_model(level)

@@ -43,20 +43,10 @@ enabled = false
 _MAIN = "import sys; from truss.cli import main; sys.exit(main())"
 
 
-def _env():
-    env = dict(os.environ)
-    if env.get("PYTHONPATH"):  # a source-tree run: keep it valid in another cwd
-        env["PYTHONPATH"] = os.pathsep.join(
-            map(os.path.abspath, env["PYTHONPATH"].split(os.pathsep))
-        )
-    return env
-
-
 def _popen(code, *args, cwd, stderr=subprocess.PIPE):
     return subprocess.Popen(
         [sys.executable, "-c", code, *args],
         cwd=cwd,
-        env=_env(),
         stdout=subprocess.DEVNULL,
         stderr=stderr,
         text=True,

@@ -9,10 +9,7 @@ machinery independently of the generated truss equations.
 from __future__ import annotations
 
 import importlib.util
-import os
 import pathlib
-import shutil
-import subprocess
 
 import numpy as np
 import pytest
@@ -22,13 +19,6 @@ from scipy.optimize import brentq, minimize_scalar
 from scipy.special import airy
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-
-
-def _cxx() -> str:
-    """The C++ compiler the build uses (a required tool: its absence fails the test)."""
-    cxx = shutil.which(os.environ.get("CXX", "c++")) or shutil.which("g++")
-    assert cxx, "no C++ compiler found (set CXX); the package cannot be built without one"
-    return cxx
 
 
 def _solve(name, y0, params, t0, t1, t_eval=(), rtol=1e-10, atol=1e-12, fixed_step=0.0):
@@ -379,17 +369,7 @@ def test_every_generated_model_is_compiled_in():
     assert oc.models() == ["linear", "quartic", "exact", "test-forced"]
 
 
-def _compile_and_run(tmp_path, source_root, code):
-    src = tmp_path / "check.cpp"
-    src.write_text(code)
-    exe = tmp_path / "check"
-    flags = ["-std=c++17", "-O1", "-Wall", "-Wextra", "-Werror"]
-    cmd = [_cxx(), *flags, "-I", str(source_root / "cpp"), str(src), "-o", str(exe)]
-    subprocess.run(cmd, check=True)
-    return subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout
-
-
-def test_root_finder_reports_failure(tmp_path, source_root):
+def test_root_finder_reports_failure(run_cpp):
     # Brent's method converges on any bracketed finite function within the default 200
     # iterations, so its failures cannot be provoked through the module; the header is checked
     # directly instead: a cut-off iteration or a non-finite value is reported, never returned
@@ -427,7 +407,7 @@ int main() {
   return 0;
 }
 """
-    lines = _compile_and_run(tmp_path, source_root, code).splitlines()
+    lines = run_cpp(code).splitlines()
     status, x = lines[0].split()
     assert status == "converged" and abs(float(x) - np.pi / 2) <= 4e-16 * np.pi
     assert lines[1] == "max_iterations 2"

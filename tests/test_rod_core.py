@@ -5,8 +5,6 @@ Closed forms: (βL)² = 22.3733, 61.6728, 120.9034 from cos β cosh β = 1; buck
 """
 
 import math
-import os
-import shutil
 import subprocess
 import sys
 import threading
@@ -29,13 +27,6 @@ from truss.rod import (
 from truss.rod._core import make_config
 
 EXT = 1e-7  # extensibility B/(EA L²): axial modes far above the three bending modes checked
-
-
-def _cxx() -> str:
-    """The C++ compiler the build uses (a required tool: its absence fails the test)."""
-    cxx = shutil.which(os.environ.get("CXX", "c++")) or shutil.which("g++")
-    assert cxx, "no C++ compiler found (set CXX); the package cannot be built without one"
-    return cxx
 
 
 def _straight(n, strain=0.0):
@@ -234,7 +225,7 @@ def test_cli_reports_bad_input_in_one_line():
         assert len(p.stderr.strip().splitlines()) == 1, p.stderr
 
 
-def test_banded_lu_reports_a_singular_matrix(tmp_path, source_root):
+def test_banded_lu_reports_a_singular_matrix(run_cpp):
     # The Newton matrices of the arch are far from singular, so a failed factorisation cannot
     # be provoked through the module; the header is checked directly: a zero pivot is reported
     # with its column, and solving with a failed factorisation is an error, not a silent NaN.
@@ -273,14 +264,7 @@ int main() {
   return 0;
 }
 """
-    src = tmp_path / "check.cpp"
-    src.write_text(code)
-    exe = tmp_path / "check"
-    flags = ["-std=c++17", "-O1", "-Wall", "-Wextra", "-Werror"]
-    cmd = [_cxx(), *flags, "-I", str(source_root / "cpp"), str(src), "-o", str(exe)]
-    subprocess.run(cmd, check=True)
-    lines = subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout
-    lines = lines.splitlines()
+    lines = run_cpp(code).splitlines()
     first = lines[0].split()
     assert first[:2] == ["1", "-1"]
     np.testing.assert_allclose([float(v) for v in first[2:]], 1.0, rtol=1e-14)

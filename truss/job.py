@@ -31,6 +31,7 @@ import tempfile
 import time
 
 from . import report
+from .processes import pid_alive
 from .report import markdown
 from .scenes import SECTION_PROVIDERS, Scene
 from .validation import ParameterError
@@ -46,21 +47,6 @@ def _ours(folder: pathlib.Path) -> bool:
         return json.loads((folder / "summary.json").read_text())["generator"] == _GENERATOR
     except (OSError, ValueError, KeyError, TypeError):
         return False
-
-
-def _pid_alive(pid: int) -> bool:
-    """Whether process ``pid`` exists (POSIX; elsewhere only this process counts as alive)."""
-    if pid == os.getpid():
-        return True
-    if os.name != "posix" or pid <= 0:
-        return False
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except OSError:  # exists, owned by another user
-        return True
-    return True
 
 
 def _leftovers(outdir: pathlib.Path, kind: str) -> list[tuple[pathlib.Path, int]]:
@@ -83,7 +69,7 @@ def _stamp(name: str) -> int:
 
 def _recover(outdir: pathlib.Path) -> None:
     """Repair what a killed run left beside ``outdir`` (see the module docstring)."""
-    olds = [(p, pid) for p, pid in _leftovers(outdir, "old") if not _pid_alive(pid)]
+    olds = [(p, pid) for p, pid in _leftovers(outdir, "old") if not pid_alive(pid)]
     if not os.path.lexists(outdir):
         # killed between "old aside" and "new in": the newest complete old folder is the target
         complete = [p for p, _ in olds if _ours(p)]
@@ -93,7 +79,7 @@ def _recover(outdir: pathlib.Path) -> None:
         if path.exists():
             shutil.rmtree(path, ignore_errors=True)
     for path, pid in _leftovers(outdir, "partial"):
-        if not _pid_alive(pid):
+        if not pid_alive(pid):
             shutil.rmtree(path, ignore_errors=True)
 
 

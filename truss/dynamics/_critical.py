@@ -369,19 +369,20 @@ def _growth_intervals(roots, scan: Scan | None, scale: float) -> tuple:
 
 
 def _kappa(exp: Experiment, rate: float, y0=None):
-    """``(κ̂, t*, trajectory)``: f'' (per natural time²) at the minimum of f at ``rate``."""
-    _, t_star, traj = min_f(exp.replace(rate=rate), y0)
-    return _f_second(traj, t_star, exp.coefficients), t_star, traj
+    """``(min f, κ̂, t*, trajectory)`` at ``rate``: κ̂ = f'' (per natural time²) at the minimum
+    of f, from the one trajectory."""
+    fmin, t_star, traj = min_f(exp.replace(rate=rate), y0)
+    return fmin, _f_second(traj, t_star, exp.coefficients), t_star, traj
 
 
 def _critical_result(exp, perfect, roots, scan, search, xtol) -> CriticalRate:
     """κ, c, the state at t* and the error estimates at the lowest root (natural time inside)."""
     scale = exp.unit_scale
     rc = roots[0]
-    kappa_nat, t_star, traj = _kappa(perfect, rc)
+    m0, kappa_nat, t_star, traj = _kappa(perfect, rc)
     if not kappa_nat > 0:
         raise RuntimeError(f"f'' at the critical minimum is not positive ({kappa_nat:g})")
-    err = _errors(perfect, rc, kappa_nat, xtol)
+    err = _errors(perfect, rc, m0, kappa_nat, xtol)
     coef = exp.coefficients
     kappa_tosc = kappa_nat * exp.t_osc**2
     k_unit = exp.t_osc**2 if exp.time_unit == "t_osc" else 1.0
@@ -422,7 +423,7 @@ def _critical_result(exp, perfect, roots, scan, search, xtol) -> CriticalRate:
     )
 
 
-def _errors(perfect: Experiment, rc: float, kappa: float, xtol: float) -> dict:
+def _errors(perfect: Experiment, rc: float, m0: float, kappa: float, xtol: float) -> dict:
     """Error estimates of r_c and κ̂ (natural time) by refinement.
 
     ``m'(r_c)`` from a centred difference (±1e-6 relative); the shifts of the root under the
@@ -433,23 +434,20 @@ def _errors(perfect: Experiment, rc: float, kappa: float, xtol: float) -> dict:
     """
     dr = 1e-6 * rc
     m_lo = min_f(perfect.replace(rate=rc - dr))[0]
-    m_hi = min_f(perfect.replace(rate=rc + dr))[0]
+    m_hi, k_hi, _, _ = _kappa(perfect, rc + dr)
     slope = (m_hi - m_lo) / (2 * dr)
-    m0 = min_f(perfect.replace(rate=rc))[0]
-    tight = perfect.tightened()
-    k_tight, _, _ = _kappa(tight, rc)
+    m_tight, k_tight, _, _ = _kappa(perfect.tightened(), rc)
     budget = {
-        "tolerance": SAFETY * abs(min_f(tight.replace(rate=rc))[0] - m0) / abs(slope),
+        "tolerance": SAFETY * abs(m_tight - m0) / abs(slope),
         "root": xtol + abs(m0 / slope),
     }
     k_start = kappa
     if perfect.protocol == "adiabatic":
         prev = adiabatic_start(perfect, rc).previous
         if prev is not None:
-            budget["start"] = abs(min_f(perfect.replace(rate=rc), prev)[0] - m0) / abs(slope)
-            k_start, _, _ = _kappa(perfect, rc, prev)
+            m_start, k_start, _, _ = _kappa(perfect, rc, prev)
+            budget["start"] = abs(m_start - m0) / abs(slope)
     rate_err = float(sum(budget.values()))
-    k_hi, _, _ = _kappa(perfect, rc + dr)
     dk_dr = (k_hi - kappa) / dr
     kappa_err = SAFETY * abs(k_tight - kappa) + abs(k_start - kappa) + abs(dk_dr) * rate_err
     return {

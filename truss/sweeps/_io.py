@@ -7,22 +7,9 @@ import pathlib
 import re
 import tempfile
 
+from ..processes import pid_alive
+
 __all__ = ["save_netcdf", "load_netcdf"]
-
-
-def _pid_alive(pid: int) -> bool:
-    """Whether process ``pid`` exists (POSIX; elsewhere only this process counts as alive)."""
-    if pid == os.getpid():
-        return True
-    if os.name != "posix" or pid <= 0:
-        return False
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except OSError:  # exists, owned by another user
-        return True
-    return True
 
 
 def _remove_stale_temporaries(path: pathlib.Path) -> None:
@@ -35,7 +22,7 @@ def _remove_stale_temporaries(path: pathlib.Path) -> None:
         return
     for entry in entries:
         m = pattern.match(entry.name)
-        if m is None or _pid_alive(int(m.group(1))):
+        if m is None or pid_alive(int(m.group(1))):
             continue
         try:
             if entry.is_file(follow_symlinks=False):
