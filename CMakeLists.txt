@@ -27,7 +27,8 @@ if(NOT SKBUILD)
 endif()
 
 function(vmt_module name dest)
-  nanobind_add_module(${name} NB_STATIC ${ARGN})
+  # NOMINSIZE: nanobind would otherwise compile the module at -Os, overriding -O3 above
+  nanobind_add_module(${name} NB_STATIC NOMINSIZE ${ARGN})
   target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/cpp")
   install(TARGETS ${name} LIBRARY DESTINATION ${dest})
   if(NOT SKBUILD)

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from truss.dynamics import PROTOCOLS
+from truss.dynamics import CRITICAL_RATE_METHOD, PROTOCOLS
 from truss.validation import (
     ParameterError,
     as_choice,
@@ -199,9 +199,10 @@ class AsymptoticsStudy:
     tau_i_scan: TauIScan
     gamma_scan: GammaScan
     local: LocalComparison | None
+    choices: tuple = ()
 
 
-def study(config: dict, model: dict) -> AsymptoticsStudy:
+def study(config: dict, model: dict, accuracy=None) -> AsymptoticsStudy:
     """Compute the asymptotics section.
 
     Parameters
@@ -210,15 +211,58 @@ def study(config: dict, model: dict) -> AsymptoticsStudy:
         A validated ``[asymptotics]`` table (:func:`validate_scene_section`).
     model : dict
         The scene's ``[model]`` table: ``beta``, ``l0c``, ``t_osc`` (see :mod:`truss.scenes`).
+    accuracy : truss.engine.Targets, optional
+        The scene's accuracy targets: the truss's critical rate (the source of c and κ) and the
+        closed-form maxima are obtained through the engine and listed in ``choices``.
     """
+    from truss.engine import Outcome, Targets, answer
+
+    accuracy = accuracy or Targets(alpha=model.get("alpha"))
     truss = {k: float(model[k]) for k in ("beta", "l0c", "t_osc")}
-    cr = _critical_rate(config, truss) if config["c_source"] == "truss" else None
+    choices = []
+    cr = None
+    if config["c_source"] == "truss":
+
+        def compute_rate(att, sub):
+            found = _critical_rate(config, truss, att.rtol)
+            return Outcome(
+                values=np.array([found.rate]),
+                integration_error=np.array([found.rate_error]),
+                payload=found,
+            )
+
+        req = accuracy.request(
+            "critical_rate",
+            paths=("scipy-DOP853",),
+            method_label=CRITICAL_RATE_METHOD,
+            default_rtol=1e-12,
+            rtol_max=1e-6,
+        )
+        outcome, ch = answer(req, compute_rate)
+        cr = outcome.payload
+        choices.append(ch)
     eq = CriticalEquation.paper() if cr is None else CriticalEquation.from_critical_rate(cr)
     c, digits, tau_end = eq.c, config["digits"], config["tau_end"]
+    target = accuracy.target("critical_equation")
+    if target is not None:  # enough digits for the target, with two to spare
+        digits = max(digits, int(np.ceil(-np.log10(target))) + 2)
+        config = {**config, "digits": digits}
+
+    def compute_maxima(att, sub):
+        found = _solutions(c, float(mg["tau_i_fixed"]), config)
+        ext = (found.max_phi_da, found.max_abs_phi_osc)
+        return Outcome(
+            values=np.array([e.value for e in ext]),
+            integration_error=np.array([e.value_error for e in ext]),
+            payload=found,
+        )
+
     conv = config["convention"]
     gam = np.asarray(config["gammas"], dtype=float)
     mg = max_psi_vs_gamma(c, gam, config["tau_i"], convention=conv, digits=digits, tau_end=tau_end)
-    sols = _solutions(c, float(mg["tau_i_fixed"]), config)
+    outcome, ch = answer(accuracy.request("critical_equation", rtol=10.0**-digits), compute_maxima)
+    sols = outcome.payload
+    choices.append(ch)
     tau_i_scan = _tau_i_scan(c, config)
     compare = config["compare_truss"] and cr is not None
     growth = _truss_growth(cr, gam, config, truss) if compare else None
@@ -231,13 +275,21 @@ def study(config: dict, model: dict) -> AsymptoticsStudy:
         tau_i_scan=tau_i_scan,
         gamma_scan=GammaScan(gamma=gam, maxima=mg, slope=slope, truss=growth),
         local=_local(cr, config, truss) if compare else None,
+        choices=tuple(choices),
     )
 
 
-def _critical_rate(config: dict, truss: dict):
+def _critical_rate(config: dict, truss: dict, rtol: float = 1e-12):
     from truss.dynamics import critical_rate
 
-    return critical_rate(**truss, protocol=config["protocol"], mu0=config["mu0"])
+    return critical_rate(
+        **truss,
+        protocol=config["protocol"],
+        mu0=config["mu0"],
+        rtol=rtol,
+        atol=1e-2 * rtol,
+        xtol=max(1e-12, 0.1 * rtol),
+    )
 
 
 def _solutions(c: float, tau_i: float, config: dict) -> Solutions:

@@ -2,8 +2,11 @@
 
 1. A full unloading run: 101 nodes, |μ̇| = 0.1 per t*, μ0 = 0.35, symmetric loading, δα̂ = 0.1,
    Newmark, dt = 0.005 t*, from the inverted state through the snap and one t* beyond
-   (goal: <= 0.5 s on one core). Median of repeated runs; the core call alone and the Python
+   (goal: <= 0.1 s on one core). Median of repeated runs; the core call alone and the Python
    API (which adds the eigen-analysis for the θ_osc window) are timed side by side.
+3. The error-controlled mode: ``run(..., accuracy=0.01)`` at 0.5 per t* with a precursor pulse
+   (step doubling from dt = 0.005 t*), its wall time next to the single run at the default dt,
+   and the estimate next to the actual error against a run at an eight times smaller step.
 2. Speed versus error: θ_max and μ_snap over node count and time step against a converged
    reference (301 nodes, dt = 0.00125 t*), medians of repeated timings.
 
@@ -53,7 +56,7 @@ def main(argv=None):
         "rejected": int(raw["rejected"]),
         "median_s_core": t_core,
         "median_s_api": t_api,
-        "goal_s": 0.5,
+        "goal_s": 0.1,
         "theta_max": res.theta_max,
         "mu_snap": res.mu_snap,
     }
@@ -77,8 +80,25 @@ def main(argv=None):
                     "abs_err_mu_snap": abs(r.mu_snap - ref.mu_snap),
                 }
             )
+    import dataclasses
+
+    pa = ArchSpec(n_nodes=101, dalpha=0.01)
+    pp = Protocol(rate=0.5, force=2.0, force_duration=0.5, t_hold=0.8, window="snap")
+    t_single, single = _time(lambda: run(pa, pp), rep)
+    t_ctrl, ctrl = _time(lambda: run(pa, pp, accuracy=0.01), rep)
+    fine = run(pa, dataclasses.replace(pp, dt=ctrl.errors["dt"] / 8))
+    controlled = {
+        "median_s_single": t_single,
+        "median_s_controlled": t_ctrl,
+        "dt_used": ctrl.errors["dt"],
+        "theta_max": ctrl.theta_max,
+        "estimate_theta_max": ctrl.errors["time"]["theta_max"],
+        "actual_error_theta_max": abs(ctrl.theta_max - fine.theta_max),
+        "actual_error_single": abs(single.theta_max - fine.theta_max),
+    }
     out = {
         "full_run": full,
+        "controlled": controlled,
         "reference": {
             "nodes": 301,
             "dt": 0.00125,
@@ -99,8 +119,16 @@ def main(argv=None):
         f"rejected {full['rejected']}"
     )
     print(
-        f"  median wall time: core {t_core:.3f} s, Python API {t_api:.3f} s (goal <= 0.5 s); "
+        f"  median wall time: core {t_core:.3f} s, Python API {t_api:.3f} s (goal <= 0.1 s); "
         f"ratio api/core {t_api / t_core:.2f}"
+    )
+    c = controlled
+    print(
+        "error-controlled run (101 nodes, 0.5 per t*, pulse, accuracy 0.01 on theta_max)\n"
+        f"  median wall time {c['median_s_controlled']:.3f} s (single run at dt = 0.005 t*: "
+        f"{c['median_s_single']:.3f} s); dt used {c['dt_used']:g} t*\n"
+        f"  theta_max error: estimate {c['estimate_theta_max']:.2e}, actual "
+        f"{c['actual_error_theta_max']:.2e} (single run: {c['actual_error_single']:.2e})"
     )
     print(
         f"reference: 301 nodes, dt = 0.00125 t*: theta_max = {ref.theta_max:.6g}, "

@@ -8,6 +8,7 @@ of the linear model and the static solution of the rod. The session set-up (``co
 is checked here too: without the compiled extensions the session fails, naming them.
 """
 
+import ast
 import importlib
 import math
 import os
@@ -30,11 +31,24 @@ from truss import rod
 BETA, L0C, T_OSC = 0.110, 0.655, 9.477
 EXTENSIONS = ("truss._odecore", "truss._rodcore")
 EXAMPLES = {
-    "plot_01_coefficients",
-    "plot_02_bifurcations",
-    "plot_03_amplification",
-    "plot_04_critical_equation",
-    "plot_05_rod",
+    "plot_00_coefficients",
+    "plot_01_bifurcations",
+    "plot_02_fig1b_rod_shapes",
+    "plot_03_fig1c_rod_angle_height",
+    "plot_04_fig2_rod_precursor",
+    "plot_05_fig2c_truss_amplification",
+    "plot_06_fig3_rod_imperfection",
+    "plot_07_fig4_rod_imperfection_precursor",
+    "plot_08_fig5_truss_schematic",
+    "plot_09_fig6a_critical_equation",
+    "plot_10_fig6bc_maxima",
+    "plot_11_fig7b_growth_surface",
+    "plot_12_fig8_phase",
+    # the truss-versus-rod validity map (drawn from truss/rod/validity.json, whose numbers the
+    # rod's own tests check)
+    "plot_rod_validity",
+    # the model ladder (drawn from the lead's shipped measurements, checked by their tests)
+    "plot_model_ladder",
 }
 
 
@@ -74,7 +88,7 @@ def run_example(source_root, monkeypatch, capsys):
     monkeypatch.setattr(plt, "show", lambda *a, **k: None)
 
     def run(name):
-        path = source_root / "examples" / f"{name}.py"
+        path = name if isinstance(name, pathlib.Path) else source_root / "examples" / f"{name}.py"
         try:
             namespace = runpy.run_path(str(path), run_name="__main__")
         finally:
@@ -84,13 +98,34 @@ def run_example(source_root, monkeypatch, capsys):
     return run
 
 
+def example_functions(source_root, name):
+    """The imports, constants and functions of ``examples/<name>.py``, without running its
+    top-level computation (the examples keep their computation in functions of the public API
+    so that the tests can call them at reduced size)."""
+    path = source_root / "examples" / f"{name}.py"
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    keep = (ast.Import, ast.ImportFrom, ast.FunctionDef)
+    body = [
+        node
+        for node in tree.body
+        if isinstance(node, keep)
+        or (
+            isinstance(node, ast.Assign)
+            and all(isinstance(t, ast.Name) and t.id.isupper() for t in node.targets)
+        )
+    ]
+    namespace = {"__name__": name}
+    exec(compile(ast.Module(body=body, type_ignores=[]), str(path), "exec"), namespace)
+    return namespace
+
+
 def test_every_example_is_checked(source_root):
     shipped = {p.stem for p in (source_root / "examples").glob("plot_*.py")}
     assert shipped == EXAMPLES
 
 
 def test_example_coefficients(run_example):
-    ns, out = run_example("plot_01_coefficients")
+    ns, out = run_example("plot_00_coefficients")
     want = paper_coefficients(BETA, L0C)
     # generated numerical code (the example's "numeric") against the printed formulas
     for name, value in want.items():
@@ -146,7 +181,7 @@ def _gradient_and_hessian():
 
 
 def test_example_bifurcations(run_example):
-    ns, out = run_example("plot_02_bifurcations")
+    ns, out = run_example("plot_01_bifurcations")
     cp = ns["cp"]
     assert cp.mu_c == pytest.approx(mu_c_closed_form(BETA, L0C), rel=1e-12)
     assert cp.mu_star == pytest.approx(mu_star_closed_form(BETA, L0C), rel=1e-12)
@@ -206,7 +241,7 @@ def _superposed_envelope(rate, psi_a0, **kw):
 
 
 def test_example_amplification(run_example):
-    ns, out = run_example("plot_03_amplification")
+    ns, out = run_example("plot_05_fig2c_truss_amplification")
     crit = ns["crit"]
     # the paper's κ = 0.819 and c ≈ 0.385 (an oscillation-free start reproduces them to ~1 %);
     # c = a0 t_osc/√κ with the printed a0 = β/3
@@ -252,7 +287,7 @@ def test_example_amplification(run_example):
 
 
 def test_example_critical_equation(run_example):
-    ns, out = run_example("plot_04_critical_equation")
+    ns, out = run_example("plot_09_fig6a_critical_equation")
     eq = ns["eq"]
     assert eq.c == pytest.approx(0.385, rel=0.01) and eq.kappa == pytest.approx(0.819, rel=0.02)
     assert eq.c == pytest.approx(BETA / 3 * T_OSC / math.sqrt(eq.kappa), rel=1e-12)
@@ -298,7 +333,7 @@ def test_example_rod(run_example, monkeypatch):
         return runs[-1]
 
     monkeypatch.setattr(rod, "run", recording_run)
-    ns, out = run_example("plot_05_rod")
+    ns, out = run_example("plot_03_fig1c_rod_angle_height")
     arch = ns["arch"]
     assert [r.protocol.rate for r in runs] == [0.1, 0.25, 1.0]
     for r in runs:
@@ -314,6 +349,178 @@ def test_example_rod(run_example, monkeypatch):
     # unloading
     mu_fold = rod.fold_mu(arch)
     assert mu_fold > slow.mu_snap > mid.mu_snap > fast.mu_snap
+
+
+# ------------------------------------------ the paper's figures: the examples' computations
+# Called at reduced size (31 nodes, step 0.01 t*) through the functions the examples define.
+SMALL = {"n_nodes": 31, "dt": 0.01}
+
+
+def _mirror_asymmetry(shape):
+    """max |y(x) − y(L − x)| of a centre line (nodes symmetric about its middle)."""
+    return float(np.max(np.abs(shape[:, 1] - shape[::-1, 1])))
+
+
+def test_fig1b_shapes(source_root):
+    ns = example_functions(source_root, "plot_02_fig1b_rod_shapes")
+    runs = (("fast", 1.0, 0.0), ("slow", 0.1, 0.0))
+    res = ns["shape_runs"](runs, (-0.1, 0.0, 0.03), **SMALL)
+    for r in res.values():
+        assert r.shapes.shape == (3, SMALL["n_nodes"], 2)
+        for shape, t in zip(r.shapes, r.shape_t, strict=True):
+            # the clamps are on y = 0, a distance L(1 − α²μ) apart (the end-shortening)
+            mu = r.protocol.mu0 - r.protocol.rate * t
+            assert shape[0, 1] == shape[-1, 1] == 0.0
+            assert shape[-1, 0] - shape[0, 0] == pytest.approx(1 - r.arch.alpha**2 * mu, 1e-12)
+        # the middle shape is drawn at the snap: the midpoint height crosses zero there
+        mid = r.shapes[1][SMALL["n_nodes"] // 2, 1]
+        assert abs(mid) < 0.05 * r.arch.alpha
+    # the slowly unloaded arch is the more asymmetric at its snap (the paper's point)
+    fast, slow = (_mirror_asymmetry(res[k].shapes[1]) for k in ("fast", "slow"))
+    assert slow > 2 * fast
+
+
+def test_fig2_precursor_collapse_and_mirror(source_root):
+    ns = example_functions(source_root, "plot_04_fig2_rod_precursor")
+    run = ns["precursor_run"]
+    a, b, m = run(0.1, 1.0, **SMALL), run(0.1, 2.0, **SMALL), run(0.1, -1.0, **SMALL)
+    # a perfect arch is mirror-symmetric: the opposite push gives the opposite angle (to the
+    # Newton tolerance of the time steps)
+    np.testing.assert_allclose(m.theta, -a.theta, rtol=0, atol=1e-6 * np.max(np.abs(a.theta)))
+    # linear in the push while small: θ_osc doubles and θ/θ_osc collapses (Fig. 2 (ii))
+    assert b.theta_osc / a.theta_osc == pytest.approx(2.0, rel=1e-3)
+    n = min(len(a.t), len(b.t)) - 1  # the last sample is the end of each run
+    np.testing.assert_array_equal(a.t[:n], b.t[:n])
+    scale = np.max(np.abs(a.theta[:n] / a.theta_osc))
+    diff = np.abs(a.theta[:n] / a.theta_osc - b.theta[:n] / b.theta_osc)
+    assert np.max(diff) < 5e-3 * scale
+    assert a.amplification == pytest.approx(b.amplification, rel=5e-3)
+
+
+def test_fig3_imperfection_odd_and_collapsing(source_root):
+    ns = example_functions(source_root, "plot_06_fig3_rod_imperfection")
+    run = ns["imperfect_run"]
+    a, m = run(0.25, 1e-3, **SMALL), run(0.25, -1e-3, **SMALL)
+    # mirror symmetry: δα̂ → −δα̂ gives θ → −θ (same snap)
+    np.testing.assert_allclose(m.theta, -a.theta, rtol=0, atol=1e-6 * np.max(np.abs(a.theta)))
+    # θ is odd in δα̂, so G = θ_max/δα differs between imperfections at O(δα̂²) only
+    g = ns["growth_table"]((0.25,), (1e-3, 2e-3, 4e-2), **SMALL)[0]
+    assert g[1] == pytest.approx(g[0], rel=1e-4)
+    assert abs(g[2] / g[0] - 1) < 0.1 and abs(g[2] / g[0] - 1) > abs(g[1] / g[0] - 1)
+
+
+def test_fig4_imperfection_and_precursor_superpose(source_root):
+    ns = example_functions(source_root, "plot_07_fig4_rod_imperfection_precursor")
+    table = ns["amplification_table"]
+    # small δα̂ and small push: the response is linear in both, so θ(δα̂, F) − θ(δα̂, 0) is the
+    # perfect arch's response to F; checked through θ_max of the three runs (max of a sum)
+    both, _ = table((0.25,), (2.0,), dalpha=1e-3, **SMALL)
+    alone, _ = table((0.25,), (0.0,), dalpha=1e-3, **SMALL)
+    push, _ = table((0.25,), (2.0,), dalpha=0.0, **SMALL)
+    assert both[0, 0] <= alone[0, 0] + push[0, 0] + 1e-9
+    assert both[0, 0] >= max(alone[0, 0], push[0, 0]) - min(alone[0, 0], push[0, 0]) - 1e-9
+    # a precursor much larger than δα: 𝒜 tends to the perfect arch's (the paper's Fig. 4b)
+    big_max, big_osc = table((0.25,), (20.0,), dalpha=1e-3, **SMALL)
+    ref_max, ref_osc = table((0.25,), (20.0,), dalpha=0.0, **SMALL)
+    assert big_max[0, 0] / big_osc[0, 0] == pytest.approx(ref_max[0, 0] / ref_osc[0, 0], rel=0.1)
+
+
+def test_fig5_schematic_is_an_equilibrium_of_the_exact_truss(source_root):
+    ns = example_functions(source_root, "plot_08_fig5_truss_schematic")
+    nodes = ns["truss_nodes"]
+    # perfect clamps: the drawn truss is mirror-symmetric about the middle of the span
+    p = nodes(0.35, "inverted", alpha=0.2, dalpha=0.0)
+    span = p[3, 0]
+    np.testing.assert_allclose(span - p[::-1, 0], p[:, 0], atol=1e-12)
+    np.testing.assert_allclose(p[::-1, 1], p[:, 1], atol=1e-12)
+    assert span == pytest.approx((2 + L0C) * (1 - 0.04 * 0.35), rel=1e-15)
+    # the side-spring angle over α tends to the reduced model's ψ_S as α → 0, with error O(α²)
+    psi = truss.equilibrium(0.35, model="quartic", state="inverted").q[0]
+    errs = []
+    for alpha in (0.2, 0.1):
+        q = nodes(0.35, "inverted", alpha=alpha, dalpha=0.0)
+        errs.append(abs(math.atan2(q[1, 1], q[1, 0]) / alpha - psi))
+    assert 3.0 < errs[0] / errs[1] < 5.0, errs
+
+
+def test_fig6bc_maxima_against_dop853(source_root):
+    ns = example_functions(source_root, "plot_10_fig6bc_maxima")
+    import asymptotics
+
+    c = asymptotics.CriticalEquation.from_truss().c
+    # the phase-optimal maximum of ψ̃ = φ_δα̂ + γ φ_osc at its optimal τ_i, against DOP853 on
+    # ψ'' = c − τ²ψ from −τ_i with the consistent data (c/τ_i² + γ, 2c/τ_i³)
+    out = asymptotics.max_psi_vs_gamma(c, ns["GAMMAS"][::4], 3.0)
+    for g, ti, value in zip(out["gamma"], out["tau_i_opt"], out["max_psi"], strict=True):
+        sol = solve_ivp(
+            lambda t, y: [y[1], c - t * t * y[0]],
+            (-ti, 5.0),
+            [c / ti**2 + g, 2 * c / ti**3],
+            method="DOP853",
+            rtol=1e-12,
+            atol=1e-14,
+            dense_output=True,
+        )
+        tau = np.linspace(-ti, 5.0, 200001)
+        assert value == pytest.approx(np.max(sol.sol(tau)[0]), abs=1e-7), g
+    # the truss side at γ = 0: the compiled path against the reference (SciPy) integration
+    growth = ns["truss_growth"]((0.0,), nphase=2)
+    crit = truss.critical_rate()
+    ref = truss.simulate(crit.rate, dalpha=1e-3, method="reference", rtol=1e-10)
+    assert growth[0] == pytest.approx(ref.max_abs_psi_a / 1e-3, rel=1e-5)
+
+
+def test_fig7b_truss_surface_against_reference(source_root):
+    ns = example_functions(source_root, "plot_11_fig7b_growth_surface")
+    g = ns["truss_surface"]((0.25,), (0.0,))
+    ref = truss.simulate(
+        0.25,
+        dalpha=0.2,
+        model="quartic",
+        protocol="rest",
+        method="reference",
+        rtol=1e-10,
+    )
+    assert g[0, 0] == pytest.approx(ref.max_abs_psi_a / 0.2, rel=1e-5)
+    # the rod's γ is the measured θ_osc/δα: without a push it comes from the sudden start
+    gamma, growth = ns["rod_surface"]((0.25,), (0.0,), **SMALL)
+    assert 0 < gamma[0, 0] < 1 and growth[0, 0] > 0
+
+
+def test_fig8_phase_matters_at_slow_rates(source_root):
+    ns = example_functions(source_root, "plot_12_fig8_phase")
+    runs = ns["phase_runs"](0.1, n_phase=3, **SMALL)
+    mu0s = [r.protocol.mu0 for r in runs]
+    np.testing.assert_allclose(np.diff(mu0s), 0.1 * ns["PERIOD"] / 3, rtol=1e-12)
+    amp = [r.amplification for r in runs]
+    # the same experiment started a third of a period apart: the amplification depends on it
+    assert max(amp) > 1.05 * min(amp) and min(amp) > 1
+
+
+# ----------------------------------------------------------------------------- the tutorials
+TUTORIALS = {"plot_1_first_session", "plot_2_critical_rate_script"}
+
+
+def test_every_tutorial_is_checked(source_root):
+    shipped = {p.stem for p in (source_root / "docs" / "tutorials_src").glob("plot_*.py")}
+    assert shipped == TUTORIALS
+
+
+def test_tutorial_critical_rate_script(source_root, run_example):
+    path = source_root / "docs" / "tutorials_src" / "plot_2_critical_rate_script.py"
+    ns, out = run_example(path)
+    crit = ns["crit"]
+    # its independent check, as printed: min f < 0 just below |μ̇|_c and > 0 just above
+    signs = re.findall(r"min f = ([+-])\d", out)
+    assert signs == ["-", "+"], out
+    assert out.count("True") == 1
+    # the answer it writes says its unit and error, and reads back as the same experiment
+    answer = ns["answer"]
+    assert answer["unit"] == "per t_osc" and 0 < answer["error_estimate"] < 1e-6 * crit.rate
+    assert truss.Experiment(**answer["experiment"]) == ns["base"]
+    # the adiabatic rate is protocol-free: the same at every μ0 of the scan
+    rates = [float(x) for x in re.findall(r"adiabatic, mu0 = [\d.]+: \|mu'\|_c = ([\d.]+)", out)]
+    assert len(rates) == 3 and max(rates) - min(rates) < 1e-6 * rates[0]
 
 
 # ---------------------------------------------------------------------- the session set-up

@@ -110,9 +110,9 @@ _SELF_KILL = """
 import os, signal, sys
 import truss.job as job
 
-def section(name, table, model, outdir):
+def section(name, table, model, outdir, accuracy=None):
     (outdir / "new.txt").write_text("new")
-    return {"files": ["new.txt"]}
+    return {"files": ["new.txt"], "choices": []}
 
 job.run_section = section
 rename = os.rename

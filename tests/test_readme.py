@@ -24,9 +24,9 @@ def test_python_tour_runs(tmp_path, monkeypatch):
 
 
 def test_cli_tour_names_real_commands_and_options():
-    from truss.cli import _build_parser
+    from truss.cli import build_parser
 
-    parser = _build_parser()
+    parser = build_parser()
     commands = [line.split("#")[0].strip() for line in _blocks("bash")[1].strip().splitlines()]
     for cmd in filter(None, commands):
         args = shlex.split(cmd)[1:]

@@ -48,7 +48,17 @@ def _leaves(x, path=""):
 
 @pytest.fixture(scope="module")
 def small_check():
-    return check(rates=(0.5,), forces=(2.0,), n_phase=1, dalpha_growth=(0.1,), n_nodes=31)
+    return check(
+        rates=(0.5,),
+        forces=(2.0,),
+        n_phase=1,
+        dalpha_growth=(0.1,),
+        n_nodes=41,
+        validity_rates=(0.5,),
+        validity_gammas=(0.0, 1.0),
+        validity_models=("linear", "quartic"),
+        validity_phases=1,
+    )
 
 
 def test_check_has_a_finite_value_everywhere(small_check):
@@ -68,7 +78,7 @@ def test_check_statics_against_closed_forms(small_check):
     assert st["truss"]["mu_c"] == pytest.approx(mu_c, rel=1e-12)
     assert st["truss"]["mu_star"] == pytest.approx(mu_star, rel=1e-12)
     # rod: the shallow inextensible arch (μ_c = 1/4 where tan(τ/2) = τ/2, μ* = min μ(τ)),
-    # up to the mesh (31 nodes) and finite-α (α = 0.1) errors of a few 1e-3; the gap
+    # up to the mesh (41 nodes) and finite-α (α = 0.1) errors of a few 1e-3; the gap
     # μ_c − μ* (3e-3) is a difference of two nearby thresholds and agrees to 10 %
     shallow_c, shallow_star = shallow_bifurcation()[1], shallow_fold()[1]
     assert st["shallow_closed_form"] == {"mu_c": shallow_c, "mu_star": shallow_star}
@@ -83,7 +93,7 @@ def test_check_mapping_and_truss_runs(small_check):
     out = small_check
     m = out["mapping"]["at_mu0"]
     # the rod's static response to the imperfection, recomputed from the rod
-    a = ArchSpec(n_nodes=31, dalpha=1e-3)
+    a = ArchSpec(n_nodes=41, dalpha=1e-3)
     th = equilibrium(a, 0.35)["theta"] / a.delta_alpha
     assert m["rod_theta_per_dalpha"] == pytest.approx(th, rel=1e-12)
     # the truss's (linear model): ψ_A = a0 δα̂/(2f) at the inverted state, with the printed
@@ -95,7 +105,9 @@ def test_check_mapping_and_truss_runs(small_check):
     assert m["truss_psi_a_per_dalpha"] == pytest.approx(b / 3 / (2 * f), rel=1e-10)
     # the truss runs: the linear model is linear in ψ_A⁰ and δα̂, so the amplification and the
     # growth equal those of independent runs at other amplitudes
-    kw = dict(mu0=0.35, protocol="rest", window="through-snap")
+    # (the rod's "snap" window is the truss's "first-stroke": the same snap stroke)
+    assert out["settings"]["window_truss"] == "first-stroke"
+    kw = dict(mu0=0.35, protocol="rest", window="first-stroke")
     row = out["amplification_vs_rate"][0]
     env = phase_envelope(0.5, nphase=8, refine=False, psi_a0=1e-3, **kw)
     assert row["truss_amplification"] == pytest.approx(env.amplification, rel=1e-7)
@@ -159,3 +171,31 @@ def test_windows_are_nested():
     assert snap.h[i] >= snap.h[i - 1] and snap.h[i] >= snap.h[i + 1]
     # larger windows cannot have smaller maxima
     assert res["to-snap"].theta_max <= snap.theta_max <= res["through-snap"].theta_max
+
+
+def test_check_has_the_calibration_and_the_validity_rows(small_check):
+    cal = small_check["calibration"]
+    for key in ("beta", "l0c", "time_unit_mode", "t_unit"):
+        assert key in cal
+    assert cal["time_unit_mode"] == "antisymmetric"
+    assert cal["nodes"] == [41, 81]
+    # the calibrated truss reproduces the rod's extrapolated thresholds (closed forms)
+    assert cal["truss_mu_c"] == pytest.approx(cal["mu_c"]["value"], abs=1e-10)
+    assert cal["truss_mu_star"] == pytest.approx(cal["mu_star"]["value"], abs=1e-10)
+    rows = small_check["validity"]
+    assert {r["model"] for r in rows} == {"linear", "quartic"}
+    assert {r["quantity"] for r in rows} == {"theta_max", "amplification", "growth", "mu_snap"}
+    for r in rows:
+        for key in ("rate", "dalpha", "gamma", "model", "quantity", "rod", "truss", "rel_diff"):
+            assert key in r
+        assert r["rel_diff"] == pytest.approx((r["truss"] - r["rod"]) / abs(r["rod"]), rel=1e-12)
+        want = (
+            "10%" if abs(r["rel_diff"]) <= 0.1 else "30%" if abs(r["rel_diff"]) <= 0.3 else "fail"
+        )
+        assert r["grade"] == want
+        assert r["rod_error"] is not None and r["rod_error"] >= 0
+        # 𝒜 = G/γ in both models (θ_osc = γ δα)
+    amp = [r for r in rows if r["quantity"] == "amplification"]
+    assert amp and all(r["gamma"] == 1.0 for r in amp)
+    # the other time unit is shown next to the chosen one
+    assert set(small_check["time_unit_effect"]) == {"antisymmetric", "symmetric"}

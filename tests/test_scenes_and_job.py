@@ -51,8 +51,9 @@ def test_default_scene_is_shipped_and_valid():
     assert "default" in shipped_scenes()
     scene = load_scene("default")
     assert scene.name == "default"
-    assert list(scene.sections) == ["dynamics", "asymptotics", "rod"]
-    assert scene.model == {"beta": 0.110, "l0c": 0.655, "t_osc": 9.477}
+    assert list(scene.sections) == ["statics", "dynamics", "asymptotics", "rod"]
+    assert scene.model == {"beta": 0.110, "l0c": 0.655, "t_osc": 9.477, "alpha": None}
+    assert scene.accuracy.default is None  # the default scene states no accuracy target
 
 
 @pytest.mark.parametrize(
@@ -123,6 +124,8 @@ def test_run_writes_a_complete_folder(tmp_path):
 def _without_timings(summary):
     if isinstance(summary, dict):
         return {k: _without_timings(v) for k, v in summary.items() if k != "seconds"}
+    if isinstance(summary, list):  # the engine's choices carry their own seconds
+        return [_without_timings(v) for v in summary]
     return summary
 
 

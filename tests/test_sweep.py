@@ -245,3 +245,63 @@ def test_time_unit_conversion_is_consistent():
     np.testing.assert_allclose(b["t_snap"], a["t_snap"] * 9.477, rtol=1e-12)
     assert b["rate"].attrs["units"] == "1/(natural time)"
     assert b["t_snap"].attrs["units"] == "natural time"
+
+
+def test_cli_zarr_store_resume_and_export(tmp_path, capsys):
+    store, nc = tmp_path / "s.zarr", tmp_path / "s.nc"
+    argv = ["sweep", "--rates", "0.1,0.5,1", "--gamma", "0,1", "--chunk", "2", "--json"]
+    status, cap = _cli([*argv, "--out", str(store), "--export", str(nc)], capsys)
+    assert status == 0
+    first = json.loads(cap.out)
+    assert (first["computed"], first["reused"], first["failed"]) == (6, 0, 0)
+    assert first["block_shape"] == [1, 1, 2, 1] and first["store"] == str(store)
+    assert first["provenance"]["vmtruss_version"] == truss.__version__
+    zarr_ds = xr.open_zarr(store).load()
+    assert (zarr_ds["status"] == 1).all() and "max_abs_psi_a_error" in zarr_ds
+    np.testing.assert_array_equal(load_netcdf(nc)["max_abs_psi_a"], zarr_ds["max_abs_psi_a"])
+    assert float(zarr_ds["max_abs_psi_a"].max()) == first["max_abs_psi_a_max"]
+    status, cap = _cli([*argv, "--out", str(store)], capsys)
+    again = json.loads(cap.out)
+    assert (again["computed"], again["reused"]) == (0, 6)
+
+
+def test_cli_rod_sweep(tmp_path, capsys):
+    store = tmp_path / "r.zarr"
+    argv = ["sweep", "--model", "rod", "--rates", "1", "--dalpha", "0.05", "--force", "0,1"]
+    status, cap = _cli([*argv, "--nodes", "21", "--out", str(store), "--json"], capsys)
+    assert status == 0
+    s = json.loads(cap.out)
+    assert s["sweep_model"] == "rod" and s["rate_unit"] == "1/t*" and s["computed"] == 2
+    ds = xr.open_zarr(store).load()
+    assert ds["theta_max"].dims == ("rate", "dalpha", "force", "phase")
+    assert np.all(ds["theta_max_error"] < 0.1 * ds["theta_max"])
+    assert float(ds["theta_max"].max()) == s["theta_max_max"]
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["--rates", "0.1", "--force", "1"],
+        ["--rates", "0.1", "--model", "rod", "--psi-a0", "1"],
+        ["--rates", "0.1", "--model", "rod", "--dalpha", "0.1", "--gamma", "1", "--force", "1"],
+        ["--rates", "0.1", "--model", "rod", "--window", "first-stroke"],
+        ["--rates", "0.1", "--model", "rod", "--nodes", "20"],
+        ["--rates", "0.1", "--out", "x.zarr/"],
+        ["--rates", "0.1", "--export", "x.zarr"],
+    ],
+)
+def test_cli_sweep_option_errors_are_one_line(args, tmp_path, capsys, monkeypatch):
+    from truss.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "x.zarr").write_text("")  # a file where a store would be
+    try:
+        status = main(["sweep", *args, "--no-progress"])
+    except SystemExit as exc:
+        status = exc.code
+    assert status == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "Traceback" not in err
+    options = ("--force", "--psi-a0", "--gamma", "--window", "--nodes", "--out", "--export")
+    assert any(opt in err for opt in options)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["x.zarr"]

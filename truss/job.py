@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import glob
 import importlib
+import inspect
 import json
 import os
 import pathlib
@@ -93,7 +94,7 @@ def _check_target(outdir: pathlib.Path) -> None:
         )
 
 
-def run_section(name: str, table: dict, model: dict, outdir: pathlib.Path) -> dict:
+def run_section(name: str, table: dict, model: dict, outdir: pathlib.Path, accuracy=None) -> dict:
     """Validate, compute and render one section of a scene into ``outdir``.
 
     Parameters
@@ -106,16 +107,24 @@ def run_section(name: str, table: dict, model: dict, outdir: pathlib.Path) -> di
         The scene's validated ``[model]`` table (:attr:`truss.scenes.Scene.model`).
     outdir : path-like
         The folder to write the section's files to.
+    accuracy : truss.engine.Targets, optional
+        The scene's accuracy targets (:attr:`truss.scenes.Scene.accuracy`).
 
     Returns
     -------
     dict
-        The section's JSON-able summary; ``files`` lists the files written.
+        The section's JSON-able summary; ``files`` lists the files written; ``choices`` how
+        each of its quantities was obtained (:class:`truss.engine.Choice`).
     """
     package = importlib.import_module(SECTION_PROVIDERS[name])
     config = package.validate_scene_section(table, name)
-    data = package.study(config, model)
-    return report.write_section(name, data, outdir)
+    if "accuracy" in inspect.signature(package.study).parameters:
+        data = package.study(config, model, accuracy=accuracy)
+    else:
+        data = package.study(config, model)
+    result = report.write_section(name, data, outdir)
+    result["choices"] = [{"section": name, **c.as_dict()} for c in getattr(data, "choices", ())]
+    return result
 
 
 def run_scene(scene: Scene, outdir: str | os.PathLike, *, progress=None) -> dict:
@@ -146,16 +155,17 @@ def run_scene(scene: Scene, outdir: str | os.PathLike, *, progress=None) -> dict
         ) from None
     try:
         summary = _summary_head(scene)
-        lines = markdown.report_header(scene.name, scene.description)
         for name, table in scene.sections.items():
             if progress is not None:
                 progress(name)
             start = time.perf_counter()
-            result = run_section(name, table, scene.model, work)
+            result = run_section(name, table, scene.model, work, scene.accuracy)
             elapsed = time.perf_counter() - start
+            summary["choices"] += result.pop("choices")
             summary["sections"][name] = {"seconds": round(elapsed, 3), **result}
-            lines += markdown.section_lines(name, result, elapsed)
+        lines = markdown.to_markdown(markdown.report_blocks(summary))
         (work / "report.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+        markdown.write_html(work / "report.html", summary)
         (work / "summary.json").write_text(
             json.dumps(summary, indent=2, allow_nan=False) + "\n", encoding="utf-8"
         )
@@ -217,5 +227,7 @@ def _summary_head(scene: Scene) -> dict:
         "description": scene.description,
         "source": str(scene.source) if scene.source else None,
         "model": scene.model,
+        "accuracy": scene.accuracy.as_dict(),
+        "choices": [],
         "sections": {},
     }

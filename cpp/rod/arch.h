@@ -467,7 +467,13 @@ class Arch {
     r.resize(n_);
     const double ca = nm ? 4.0 / (dt * dt) : 1.0 / (dt * dt);  // d a_{n+1} / d q
     const double cv = nm ? 2.0 / dt : 1.0 / dt;                 // d v_{n+1} / d q
+    // Newton's method; convergence: the correction, or the next correction predicted from the
+    // quadratic convergence (|dq_k| rho^2, rho = |dq_k| / |dq_{k-1}| < 0.1), is below
+    // atol + rtol |q - q_n|. (A simplified Newton with the matrix of the first iteration
+    // contracts by only 0.1-0.3 per iteration here: the stiff axial waves change the edges'
+    // tensions within a step; measured, it costs more than it saves.)
     double prev = std::numeric_limits<double>::infinity();
+    const double diag = m * (ca + c * cv);
     for (int it = 0; it < cfg_.max_newton; ++it) {
       ++newton_its;
       for (int j = 0; j < n_; ++j) {
@@ -482,7 +488,6 @@ class Arch {
       if (!rod_.gradient(q.data(), g.data())) return StepStatus::kinked;
       for (int j = 0; j < n_; ++j) r[j] = -(m * a[j] + g[j] + c * m * v[j] - ((j % 2 == 0) ? f : 0.0));
       J_.zero();
-      const double diag = m * (ca + c * cv);
       for (int j = 0; j < n_; ++j) J_.add(j, j, diag);
       if (!rod_.hessian(q.data(), [&](int i, int k, double val) { J_.add(i, k, val); }))
         return StepStatus::kinked;
@@ -495,10 +500,13 @@ class Arch {
         inc = std::max(inc, std::fabs(q[j] - q0[j]));
       }
       if (!std::isfinite(dn)) return StepStatus::not_finite;
+      const double tol = cfg_.newton_atol + cfg_.newton_rtol * inc;
+      const double rho = dn / prev;
       // converged; or stagnating at the round-off floor (|dq| no longer halves but is below
       // 1e3 newton_atol): accept as well
       const bool stagnant = it >= 2 && dn > 0.5 * prev && dn < 1e3 * cfg_.newton_atol;
-      if (dn <= cfg_.newton_atol + cfg_.newton_rtol * inc || stagnant) {
+      const bool contracted = it >= 1 && rho < 0.1 && rho * rho * dn <= tol;
+      if (dn <= tol || contracted || stagnant) {
         for (int j = 0; j < n_; ++j) {
           if (nm) {
             a[j] = ca * (q[j] - q0[j] - dt * v0[j]) - a0[j];
@@ -510,7 +518,7 @@ class Arch {
         }
         return StepStatus::converged;
       }
-      if (it >= 3 && dn > 0.5 * prev) return StepStatus::not_converging;  // reject
+      if (it >= 3 && rho > 0.5) return StepStatus::not_converging;  // reject
       prev = dn;
     }
     return StepStatus::max_iterations;

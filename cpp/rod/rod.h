@@ -47,6 +47,8 @@ class Rod {
       throw std::invalid_argument("clamp tangent angles must lie in (-pi/2, pi/2)");
     ell_ = 1.0 / (N_ - 1);
     EA_ = 1.0 / extensibility;
+    cache_angles();
+    X_.assign(2 * static_cast<std::size_t>(N_ + 2), 0.0);
     set_ends(0.0, 0.0, 1.0, 0.0);
   }
 
@@ -60,6 +62,7 @@ class Rod {
   void set_angles(double angle_left, double angle_right) {
     angle_left_ = angle_left;
     angle_right_ = angle_right;
+    cache_angles();
   }
 
   void set_ends(double xl, double yl, double xr, double yr) {
@@ -77,8 +80,8 @@ class Rod {
   // Position of extended node k = 0..N+1 (k = 0 and N+1 are the ghosts; node i is k = i + 1).
   void node(const double* q, int k, double& x, double& y) const {
     if (k == 0) {
-      x = xl_ - ell_ * std::cos(angle_left_);
-      y = yl_ - ell_ * std::sin(angle_left_);
+      x = xl_ - ell_ * cl_;
+      y = yl_ - ell_ * sl_;
     } else if (k == 1) {
       x = xl_;
       y = yl_;
@@ -86,13 +89,30 @@ class Rod {
       x = xr_;
       y = yr_;
     } else if (k == N_ + 1) {
-      x = xr_ + ell_ * std::cos(angle_right_);
-      y = yr_ + ell_ * std::sin(angle_right_);
+      x = xr_ + ell_ * cr_;
+      y = yr_ + ell_ * sr_;
     } else {
       x = q[2 * (k - 2)];
       y = q[2 * (k - 2) + 1];
     }
   }
+  // All N + 2 extended node positions (ghosts included) in the internal buffer, x then y per
+  // node; every energy, gradient and Hessian evaluation reads from it (one pass over q).
+  const double* gather(const double* q) const {
+    double* X = X_.data();
+    X[0] = xl_ - ell_ * cl_;
+    X[1] = yl_ - ell_ * sl_;
+    X[2] = xl_;
+    X[3] = yl_;
+    const int n = ndof();
+    for (int j = 0; j < n; ++j) X[4 + j] = q[j];
+    X[2 * N_] = xr_;
+    X[2 * N_ + 1] = yr_;
+    X[2 * N_ + 2] = xr_ + ell_ * cr_;
+    X[2 * N_ + 3] = yr_ + ell_ * sr_;
+    return X;
+  }
+
   // dof index of extended node k (x component), or -1 if the node is prescribed.
   int dof(int k) const { return (k >= 2 && k <= N_ - 1) ? 2 * (k - 2) : -1; }
 
@@ -105,16 +125,15 @@ class Rod {
   // is not finite (e is then incomplete).
   [[nodiscard]] bool energy(const double* q, Energies& e) const {
     e = Energies{};
+    const double* X = gather(q);
     for (int i = 0; i + 1 < N_; ++i) {
-      double x0, y0, x1, y1;
-      node(q, i + 1, x0, y0);
-      node(q, i + 2, x1, y1);
+      const double x0 = X[2 * i + 2], y0 = X[2 * i + 3], x1 = X[2 * i + 4], y1 = X[2 * i + 5];
       const double r = std::hypot(x1 - x0, y1 - y0);
       e.stretching += 0.5 * EA_ * (r - ell_) * (r - ell_) / ell_;
     }
     for (int i = 0; i < N_; ++i) {
       double k;
-      if (!curvature(q, i, k)) return false;
+      if (!curvature_at(X, i, k)) return false;
       e.bending += 0.5 * k * k / weight(i);
     }
     return std::isfinite(e.bending) && std::isfinite(e.stretching);
@@ -123,10 +142,11 @@ class Rod {
   // Discrete curvature 2 tan(phi/2) at node i (signed: positive turning counter-clockwise).
   // Returns false if |phi| >= 0.95 pi (a kink).
   [[nodiscard]] bool curvature(const double* q, int i, double& kappa) const {
-    double xa, ya, xb, yb, xc, yc;
-    node(q, i, xa, ya);
-    node(q, i + 1, xb, yb);
-    node(q, i + 2, xc, yc);
+    return curvature_at(gather(q), i, kappa);
+  }
+  [[nodiscard]] bool curvature_at(const double* X, int i, double& kappa) const {
+    const double xa = X[2 * i], ya = X[2 * i + 1], xb = X[2 * i + 2], yb = X[2 * i + 3];
+    const double xc = X[2 * i + 4], yc = X[2 * i + 5];
     const double e0x = xb - xa, e0y = yb - ya, e1x = xc - xb, e1y = yc - yb;
     const double cr = e0x * e1y - e0y * e1x, dt = e0x * e1x + e0y * e1y;
     const double phi = std::atan2(cr, dt);
@@ -139,10 +159,9 @@ class Rod {
   [[nodiscard]] bool gradient(const double* q, double* g) const {
     const int n = ndof();
     for (int j = 0; j < n; ++j) g[j] = 0.0;
+    const double* X = gather(q);
     for (int i = 0; i + 1 < N_; ++i) {
-      double x0, y0, x1, y1;
-      node(q, i + 1, x0, y0);
-      node(q, i + 2, x1, y1);
+      const double x0 = X[2 * i + 2], y0 = X[2 * i + 3], x1 = X[2 * i + 4], y1 = X[2 * i + 5];
       const double ex = x1 - x0, ey = y1 - y0, r = std::hypot(ex, ey);
       const double c = EA_ * (r - ell_) / (ell_ * r);
       const int d0 = dof(i + 1), d1 = dof(i + 2);
@@ -157,7 +176,7 @@ class Rod {
     }
     for (int i = 0; i < N_; ++i) {
       double loc[6];
-      if (!bending_local(q, i, loc, nullptr)) return false;
+      if (!bending_local(X, i, loc, nullptr)) return false;
       for (int a = 0; a < 3; ++a) {
         const int d = dof(i + a);
         if (d < 0) continue;
@@ -172,10 +191,9 @@ class Rod {
   // Returns false on a kink (the contributions added so far are then incomplete).
   template <class Add>
   [[nodiscard]] bool hessian(const double* q, Add&& add) const {
+    const double* X = gather(q);
     for (int i = 0; i + 1 < N_; ++i) {
-      double x0, y0, x1, y1;
-      node(q, i + 1, x0, y0);
-      node(q, i + 2, x1, y1);
+      const double x0 = X[2 * i + 2], y0 = X[2 * i + 3], x1 = X[2 * i + 4], y1 = X[2 * i + 5];
       const double ex = x1 - x0, ey = y1 - y0, r2 = ex * ex + ey * ey, r = std::sqrt(r2);
       const double k = EA_ / ell_, s = 1.0 - ell_ / r;
       double H[2][2];
@@ -193,7 +211,7 @@ class Rod {
     }
     for (int i = 0; i < N_; ++i) {
       double gl[6], hl[36];
-      if (!bending_local(q, i, gl, hl)) return false;
+      if (!bending_local(X, i, gl, hl)) return false;
       for (int a = 0; a < 3; ++a) {
         const int da = dof(i + a);
         if (da < 0) continue;
@@ -223,11 +241,10 @@ class Rod {
 
   // Local gradient (6) and optionally Hessian (6x6, row-major) of the bending energy at node i
   // w.r.t. (x_{i-1}, y_{i-1}, x_i, y_i, x_{i+1}, y_{i+1}) (extended indices i, i+1, i+2).
-  [[nodiscard]] bool bending_local(const double* q, int i, double* g, double* h) const {
-    double xa, ya, xb, yb, xc, yc;
-    node(q, i, xa, ya);
-    node(q, i + 1, xb, yb);
-    node(q, i + 2, xc, yc);
+  // X is the gathered extended-node array (gather()).
+  [[nodiscard]] bool bending_local(const double* X, int i, double* g, double* h) const {
+    const double xa = X[2 * i], ya = X[2 * i + 1], xb = X[2 * i + 2], yb = X[2 * i + 3];
+    const double xc = X[2 * i + 4], yc = X[2 * i + 5];
     const double e0x = xb - xa, e0y = yb - ya, e1x = xc - xb, e1y = yc - yb;
     const double cr = e0x * e1y - e0y * e1x, dt = e0x * e1x + e0y * e1y;
     const double phi = std::atan2(cr, dt);
@@ -263,8 +280,17 @@ class Rod {
     return true;
   }
 
+  void cache_angles() {
+    cl_ = std::cos(angle_left_);
+    sl_ = std::sin(angle_left_);
+    cr_ = std::cos(angle_right_);
+    sr_ = std::sin(angle_right_);
+  }
+
   int N_;
   double angle_left_, angle_right_;
+  double cl_ = 1.0, sl_ = 0.0, cr_ = 1.0, sr_ = 0.0;  // cos/sin of the clamp angles
+  mutable std::vector<double> X_;                     // gathered extended nodes (gather())
   double ell_ = 0.0, EA_ = 0.0;
   double xl_ = 0.0, yl_ = 0.0, xr_ = 1.0, yr_ = 0.0;
 };

@@ -29,7 +29,7 @@ import sys
 
 from ._args import ArgumentParser, UserError
 
-__all__ = ["main", "UserError", "OutputError", "print_json", "check_finite"]
+__all__ = ["main", "build_parser", "UserError", "OutputError", "print_json", "check_finite"]
 
 # Sub-command modules, in the order `vmtruss --help` lists them. A module that is not present
 # (a later issue's command) is skipped.
@@ -43,6 +43,7 @@ _COMMANDS = (
     "asymptotics",
     "rod",
     "check_rod",
+    "bench",
 )
 
 #: Exit status of a command whose output pipe was closed (128 + SIGPIPE).
@@ -90,7 +91,9 @@ def print_json(obj) -> None:
     sys.stdout.write(text + "\n")
 
 
-def _build_parser() -> ArgumentParser:
+def build_parser() -> ArgumentParser:
+    """The ``vmtruss`` argument parser with every sub-command registered (the documentation's
+    CLI reference is generated from it)."""
     parser = ArgumentParser(
         prog="vmtruss",
         description="Snap-through of an imperfectly clamped arch: the double-mass von Mises "
@@ -150,7 +153,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         from ..validation import ParameterError
 
-        parser = _build_parser()
+        parser = build_parser()
         args = parser.parse_args(argv)
         debug = bool(getattr(args, "debug", False))
         if getattr(args, "func", None) is None:

@@ -33,7 +33,11 @@ def register(subparsers) -> None:
         "sudden "
         "symmetric start from rest, matched precursor amplitude) in the rod and in the truss, and "
         "print mu_c, mu*, the snap mu, the amplification against the rate (dalpha = 0), the growth "
-        "against the rate (dalpha = 0.001 and 0.1) and theta_max against theta_osc.",
+        "against the rate (dalpha = 0.001 and 0.1) and theta_max against theta_osc. Then "
+        "calibrate the truss to the rod (beta, L0C from the rod's mesh-extrapolated mu_c and mu*, "
+        "the time unit from one mode's period, the theta-psi_A map along the branch) and grade "
+        "the linear, quartic and exact truss against the rod like for like (snap-stroke window; "
+        "rod numbers with their time-step + mesh error). JSON keys calibration and validity.",
     )
     p.add_argument(
         "--alpha",
@@ -80,6 +84,19 @@ def register(subparsers) -> None:
         "snap; the truss uses through-snap unless to-snap is chosen)",
     )
     p.add_argument("--model", choices=("linear", "quartic"), default="linear", help="truss model")
+    p.add_argument(
+        "--time-unit-mode",
+        choices=("antisymmetric", "symmetric"),
+        default="antisymmetric",
+        help="calibrated comparison: the mode of the natural state at mu = 1/4 whose period is "
+        "the common time unit of both models (default antisymmetric, the rod's t*)",
+    )
+    p.add_argument(
+        "--validity-rates",
+        type=_rates,
+        default=(0.1, 0.5),
+        help="rates of the calibrated validity map, per period of that mode (default 0.1,0.5)",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_main)
 
@@ -103,6 +120,8 @@ def _main(args) -> int:
             force=args.force,
             t_star=args.t_star,
             window=args.window,
+            time_unit_mode=args.time_unit_mode,
+            validity_rates=args.validity_rates,
         )
     except RodSolverError as exc:
         raise UserError(str(exc)) from None
@@ -147,4 +166,28 @@ def _main(args) -> int:
             f"  {r['force']:<6g}  {_fmt(r['rod_theta_osc']):10s} {_fmt(r['rod_gamma']):9s} "
             f"{_fmt(r['rod_theta_max']):14s} {_fmt(r.get('truss_theta_max_mapped'))}"
         )
+    _print_calibrated(out)
     return 0
+
+
+def _print_calibrated(out) -> None:
+    c = out["calibration"]
+    print(
+        f"calibrated truss (rod mesh {c['nodes'][0]}/{c['nodes'][1]} nodes, Richardson): "
+        f"beta = {c['beta']:.5g} ± {c['beta_error']:.2g}, L0C = {c['l0c']:.5g} ± "
+        f"{c['l0c_error']:.2g}; time unit = {c['time_unit_mode']} period (rod "
+        f"{c['t_unit']:.5g} L^2 sqrt(rhoA/B), truss {c['t_osc']:.5g}); theta = c(mu) alpha psi_A "
+        f"with c varying by {100 * c['map']['spread']:.0f} % along the branch"
+    )
+    print(
+        "validity (snap stroke; rel_diff = (truss - rod)/|rod|)\n"
+        "  rate    dalpha  gamma  model    quantity       rod (± err)            truss      "
+        "rel_diff  grade"
+    )
+    for r in out["validity"]:
+        rod = f"{_fmt(r['rod'])} ± {_fmt(r['rod_error'])}"
+        print(
+            f"  {r['rate']:<6g}  {r['dalpha']:<6g}  {r['gamma']:<5g}  {r['model']:8s} "
+            f"{r['quantity']:14s} {rod:22s} {_fmt(r['truss']):10s} {_fmt(r['rel_diff']):9s} "
+            f"{r['grade']}"
+        )

@@ -60,6 +60,19 @@ def register(subparsers) -> None:
         help="horizontal body force per unit length (B/L^3) of the precursor pulse",
     )
     p.add_argument(
+        "--force-start",
+        type=nonnegative("--force-start"),
+        default=0.0,
+        help="start of the pulse (t*; default 0)",
+    )
+    p.add_argument(
+        "--t-hold",
+        type=nonnegative("--t-hold"),
+        default=0.0,
+        help="ends held at mu0 for this long before the unloading starts (t*; default 0; with a "
+        "pulse, the hold after it sets the precursor's phase)",
+    )
+    p.add_argument(
         "--force-duration",
         type=nonnegative("--force-duration"),
         default=0.05,
@@ -71,6 +84,18 @@ def register(subparsers) -> None:
     p.add_argument("--scheme", choices=("newmark", "implicit-euler"), default="newmark")
     p.add_argument("--dt", type=finite("--dt"), default=0.005, help="time step (t*; default 0.005)")
     p.add_argument("--window", choices=("to-snap", "snap", "through-snap"), default="through-snap")
+    p.add_argument(
+        "--accuracy",
+        type=in_range("--accuracy", 0, 0.5, lo_open=True),
+        default=None,
+        help="requested relative accuracy of theta_max in time, in (0, 0.5]: step doubling from "
+        "--dt (Richardson estimate, at most 6 halvings); the estimate is printed",
+    )
+    p.add_argument(
+        "--mesh-error",
+        action="store_true",
+        help="also estimate the mesh error (Richardson on half as many edges)",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_main)
 
@@ -86,7 +111,9 @@ def _main(args) -> int:
         rate=args.rate,
         loading=args.loading,
         t_ramp=args.t_ramp,
+        t_hold=args.t_hold,
         force=args.force,
+        force_start=args.force_start,
         force_duration=args.force_duration,
         damping=args.damping,
         scheme=args.scheme,
@@ -94,7 +121,7 @@ def _main(args) -> int:
         window=args.window,
     )
     try:
-        res = run(arch, proto)
+        res = run(arch, proto, accuracy=args.accuracy, mesh_error=args.mesh_error)
     except RodSolverError as exc:
         raise UserError(str(exc)) from None
     s = res.summary()
@@ -105,7 +132,19 @@ def _main(args) -> int:
         f"rod arch: alpha = {arch.alpha:g} rad, dalpha = {arch.dalpha:g}, {arch.n_nodes} nodes, "
         f"|dmu/dt| = {proto.rate:g} per t*, {proto.loading} loading"
     )
+    err = (s.get("errors") or {}).get("total", {})
     for k in ("theta_max", "theta_osc", "amplification", "growth", "mu_snap", "t_snap"):
         v = s[k]
-        print(f"  {k:14s} {'-' if v is None else format(v, '.6g')}")
+        e = err.get(k)
+        tail = "" if e is None else f" ± {e:.2g}"
+        if k == "amplification" and v is None:
+            tail = f" ({s['amplification_note']})"
+        print(f"  {k:14s} {'-' if v is None else format(v, '.6g')}{tail}")
+    if "errors" in s:
+        e = s["errors"]
+        met = {True: "met", False: "NOT met", None: "-"}[e["met"]]
+        print(
+            f"  errors: time-step + mesh estimates; dt = {e['dt']:.3g} t*, requested accuracy "
+            f"{e['accuracy'] if e['accuracy'] is not None else '-'} ({met})"
+        )
     return 0

@@ -28,6 +28,11 @@ def register(subparsers) -> None:
         help="results folder (default: results/<scene name> in the current directory)",
     )
     p.add_argument("--quiet", action="store_true", help="print only the results folder")
+    p.add_argument(
+        "--json",
+        action="store_true",
+        help="print the summary (summary.json, with the engine's choices) instead of the folder",
+    )
     p.set_defaults(func=_main)
 
 
@@ -39,10 +44,15 @@ def _main(args) -> int:
     outdir = args.out if args.out is not None else pathlib.Path("results") / scene.name
 
     def progress(name):
-        if not args.quiet:
+        if not (args.quiet or args.json):
             print(f"vmtruss run: {name} ...", file=sys.stderr, flush=True)
 
     summary = run_scene(scene, outdir, progress=progress)
+    if args.json:
+        from . import print_json
+
+        print_json({**summary, "results": str(pathlib.Path(outdir).resolve())})
+        return 0
     if not args.quiet:
         for name, sec in summary["sections"].items():
             print(f"vmtruss run: {name} done in {sec['seconds']:.1f} s", file=sys.stderr)

@@ -13,7 +13,13 @@ natural time) and :func:`integrate_fast_batch` (many, on several threads), which
 :mod:`truss.sweeps` uses.
 """
 
-from ._critical import CRITICAL_DEFAULTS, CriticalRate, critical_rate, min_f
+from ._critical import (
+    CRITICAL_DEFAULTS,
+    CRITICAL_RATE_METHOD,
+    CriticalRate,
+    critical_rate,
+    min_f,
+)
 from ._experiment import INTEGRATORS, METHODS, TIME_UNITS, Experiment, as_experiment
 from ._fast import FAST_MODELS, available_models, integrate_fast, integrate_fast_batch, run_fast
 from ._protocols import PROTOCOLS, WINDOWS, mu_of_t, mudot_of_t
@@ -22,6 +28,7 @@ from ._simulate import PhaseEnvelope, SimulationResult, initial_state, phase_env
 
 __all__ = [
     "CRITICAL_DEFAULTS",
+    "CRITICAL_RATE_METHOD",
     "FAST_MODELS",
     "INTEGRATORS",
     "METHODS",

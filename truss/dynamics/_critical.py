@@ -31,6 +31,7 @@ from ..validation import (
 )
 from ._adiabatic import adiabatic_start
 from ._experiment import ERROR_SAFETY, Experiment, as_experiment
+from ._fast import available_models, integrate_fast, run_fast
 from ._protocols import mu_of_t, mudot_of_t
 from ._reference import Trajectory, integrate
 from ._roots import POINTS_PER_TURN, Scan, polish, scan_min_f
@@ -114,6 +115,35 @@ class CriticalRate:
     scan: Scan | None
     scan_step: float | None
     free_oscillation: float | None
+
+    def __repr__(self) -> str:
+        from .._display import block, number, per_time
+
+        unit = self.time_unit if self.time_unit == "t_osc" else "natural time"
+        roots = len(self.rate_all)
+        return block(
+            f"CriticalRate ({self.model} model, {self.protocol} start, μ0 = {number(self.mu0)})",
+            [
+                (
+                    "rate",
+                    f"|μ̇|_c = {number(self.rate, self.rate_error)} "
+                    f"{per_time(self.time_unit)} ({number(self.rate_natural)} per natural time)",
+                ),
+                (
+                    "kappa",
+                    f"κ = f''(t*) = {number(self.kappa, self.kappa_error)} "
+                    f"{per_time(self.time_unit, 2)}",
+                ),
+                ("c", f"c = a0 t_osc/√κ_t_osc = {number(self.c, self.c_error)}"),
+                (
+                    "t*",
+                    f"{number(self.t_star)} {unit}, μ(t*) = {number(self.mu_at_t_star)}, "
+                    f"ψ_S(t*) = {number(self.psi_s_at_t_star)}",
+                ),
+                None if roots <= 1 else ("all roots", ", ".join(map(number, self.rate_all))),
+                ("t_osc", f"{number(self.t_osc)} natural time units"),
+            ],
+        )
 
     def summary(self) -> dict:
         """JSON-able scalars."""
@@ -208,6 +238,9 @@ def min_f(exp: Experiment, y0=None):
     return best_f, best_t, traj
 
 
+#: How :func:`critical_rate` computes (the ``method`` of its engine choices).
+CRITICAL_RATE_METHOD = "compiled scan and roots, SciPy DOP853 trajectory at the root"
+
 #: Defaults of :func:`critical_rate` where they differ from :class:`Experiment`'s.
 CRITICAL_DEFAULTS = {"protocol": "adiabatic", "rtol": 1e-12, "atol": 1e-14}
 #: Safety factor of the tolerance part of the error estimates (see ``_errors``).
@@ -278,8 +311,7 @@ def critical_rate(
         integrator="DOP853",
     )
 
-    def m(r):
-        return min_f(perfect.replace(rate=r))[0]
+    m = _min_f_function(perfect)
 
     scan, search = None, None
     if bracket is not None:
@@ -299,6 +331,80 @@ def critical_rate(
         scan = scan_min_f(perfect, lo, hi, points_per_turn=resolution)
         roots = _roots_of_scan(m, scan, xtol, exp)
     return _critical_result(exp, perfect, roots, scan, search, xtol)
+
+
+def _min_f_function(perfect: Experiment):
+    """``m(r)``: min f of the perfect experiment at rate ``r`` (natural time).
+
+    On the compiled core when it is built (the scan's integrator, DOP853 at the experiment's
+    tolerances; about a hundred times cheaper than SciPy), on SciPy's DOP853 otherwise. The
+    critical state, κ and the error estimates are then computed on the reference path at the
+    root (:func:`_critical_result`), whose ``root`` budget term ``|m(r_c)/m'|`` includes the
+    difference between the two integrators' min f at the root.
+    """
+    try:
+        available = perfect.model in available_models()
+    except ImportError:
+        available = False
+    if not available:
+        return lambda r: min_f(perfect.replace(rate=r))[0]
+    fast = perfect.replace(method="fast")
+    return lambda r: float(run_fast(fast.replace(rate=r))["f_min"])
+
+
+def _kappa_at_minimum(exp: Experiment, t: float, psi_s: float) -> float:
+    """κ̂ = f''(t) at an interior minimum of f of the perfect experiment (ψ_A ≡ 0), from
+    ``t`` and ψ_S(t) alone: f' = 0 there gives dψ_S/dt̂ = b2 μ̇ / (2 b3 ψ_S), and the model's
+    right-hand side gives d²ψ_S/dt̂²."""
+    coef = exp.coefficients
+    args = (exp.mu0, exp.rate_natural, exp.protocol, exp.t_ramp_natural)
+    mu, mud = float(mu_of_t(t, *args)), float(mudot_of_t(t, *args))
+    dpsi = coef["b2"] * mud / (2 * coef["b3"] * psi_s)
+    acc = exp.module.rhs(t, np.array([psi_s, 0.0, dpsi, 0.0]), *exp.params(mu))
+    mudd = 0.0
+    if exp.protocol == "ramp" and t < exp.t_ramp_natural:
+        u = t / exp.t_ramp_natural
+        mudd = -exp.rate_natural * 6 * u * (1 - u) / exp.t_ramp_natural
+    return float(-coef["b2"] * mudd + 2 * coef["b3"] * (dpsi**2 + psi_s * acc[2]))
+
+
+def _fast_probe(perfect: Experiment):
+    """``probe(r, tight=False, y0=None) -> (min f, κ̂)`` at rate ``r`` (natural time) for the
+    error estimates: on the compiled core when built (κ̂ from :func:`_kappa_at_minimum`), on
+    the reference path otherwise. ``tight`` uses :meth:`Experiment.tightened`; ``y0`` replaces
+    the start state."""
+    try:
+        available = perfect.model in available_models()
+    except ImportError:
+        available = False
+
+    def probe(r, tight=False, y0=None):
+        exp = perfect.replace(rate=r)
+        if tight:
+            exp = exp.tightened()
+        if not available:
+            fmin, kap, _, _ = _kappa(exp, r, y0)
+            return fmin, kap
+        c = exp.coefficients
+        out = integrate_fast(
+            exp.model,
+            exp.y0 if y0 is None else y0,
+            exp.params(exp.mu0),
+            mu0=exp.mu0,
+            rate_natural=exp.rate_natural,
+            protocol=exp.protocol,
+            t_ramp=exp.t_ramp_natural,
+            window="to-snap",
+            t_osc=exp.t_osc,
+            rtol=exp.rtol,
+            atol=exp.atol,
+            fcoef=(c["b1"], c["b2"], c["b3"]),
+            trajectory=False,
+        )
+        t, psi = float(out["t_fmin"]), float(out["psi_s_at_fmin"])
+        return float(out["f_min"]), _kappa_at_minimum(exp, t, psi)
+
+    return probe
 
 
 def _rate_pair(name: str, pair, exp: Experiment):
@@ -433,10 +539,11 @@ def _errors(perfect: Experiment, rc: float, m0: float, kappa: float, xtol: float
     tolerance, so the shift alone can underestimate it.
     """
     dr = 1e-6 * rc
-    m_lo = min_f(perfect.replace(rate=rc - dr))[0]
-    m_hi, k_hi, _, _ = _kappa(perfect, rc + dr)
+    probe = _fast_probe(perfect)
+    m_lo = probe(rc - dr)[0]
+    m_hi, k_hi = probe(rc + dr)
     slope = (m_hi - m_lo) / (2 * dr)
-    m_tight, k_tight, _, _ = _kappa(perfect.tightened(), rc)
+    m_tight, k_tight = probe(rc, tight=True)
     budget = {
         "tolerance": SAFETY * abs(m_tight - m0) / abs(slope),
         "root": xtol + abs(m0 / slope),
@@ -445,7 +552,7 @@ def _errors(perfect: Experiment, rc: float, m0: float, kappa: float, xtol: float
     if perfect.protocol == "adiabatic":
         prev = adiabatic_start(perfect, rc).previous
         if prev is not None:
-            m_start, k_start, _, _ = _kappa(perfect, rc, prev)
+            m_start, k_start = probe(rc, y0=prev)
             budget["start"] = abs(m_start - m0) / abs(slope)
     rate_err = float(sum(budget.values()))
     dk_dr = (k_hi - kappa) / dr

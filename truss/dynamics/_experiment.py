@@ -172,7 +172,14 @@ class Experiment:
     def tightened(self) -> Experiment:
         """The experiment of the error estimate: ``rtol`` and ``atol`` divided by
         :data:`ERROR_TIGHTENING` (100; ``rtol`` not below :data:`RTOL_FLOOR`, SciPy's floor
-        ``100 ε``, ``atol`` not below ``ATOL_MIN``), without an estimate of its own."""
+        ``100 ε``, ``atol`` not below ``ATOL_MIN``), without an estimate of its own.
+
+        Built once per experiment, so repeated estimates reuse its start state and arguments.
+        """
+        return self._tightened
+
+    @cached_property
+    def _tightened(self) -> Experiment:
         k = ERROR_TIGHTENING
         return self.replace(
             rtol=max(self.rtol / k, RTOL_FLOOR),
@@ -276,6 +283,14 @@ class Experiment:
         y = initial_state(self)
         y.setflags(write=False)
         return y
+
+    @cached_property
+    def fast_arguments(self) -> tuple:
+        """The compiled core's validated arguments for this experiment
+        (:func:`truss.dynamics.run_fast`), built once."""
+        from ._fast import fast_arguments
+
+        return fast_arguments(self)
 
     def initial_states(self, rate_natural=None, phase=None) -> np.ndarray:
         """States at ``t̂ = 0`` broadcast over ``rate_natural`` (per natural time) and ``phase``

@@ -21,6 +21,7 @@ Unit conversion and initial states are the job of the caller (:func:`truss.dynam
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 from collections.abc import Mapping
@@ -54,6 +55,7 @@ FAST_MODELS: tuple[str, ...] = ("linear", "quartic", "exact")
 _LAW = {"rest": "linear", "slow-manifold": "linear", "adiabatic": "linear", "ramp": "ramp"}
 
 
+@functools.cache
 def _core():
     try:
         from .. import _odecore
@@ -231,6 +233,55 @@ def integrate_fast(
     RuntimeError
         Step-size underflow, too many steps, or no snap when one is required.
     """
+    model, y0, p, kw, wname, t_end = core_arguments(
+        model,
+        y0,
+        params,
+        mu0=mu0,
+        rate_natural=rate_natural,
+        protocol=protocol,
+        t_ramp=t_ramp,
+        t_end=t_end,
+        window=window,
+        t_osc=t_osc,
+        rtol=rtol,
+        atol=atol,
+        fcoef=fcoef,
+        max_step=max_step,
+        max_steps=max_steps,
+        trajectory=trajectory,
+    )
+    try:
+        out = _core().run(model, y0, p, **kw)
+    except ValueError as exc:
+        raise ParameterError(str(exc)) from None
+    return _finish(
+        out, wname, kw["window_start"], kw["window_end"], trajectory, require_snap, t_end
+    )
+
+
+def core_arguments(
+    model,
+    y0,
+    params,
+    *,
+    mu0,
+    rate_natural,
+    protocol,
+    t_ramp,
+    t_end,
+    window,
+    t_osc,
+    rtol,
+    atol,
+    fcoef=None,
+    max_step=math.inf,
+    max_steps=1_000_000,
+    trajectory=False,
+) -> tuple:
+    """Validate the arguments of :func:`integrate_fast` into the compiled core's:
+    ``(model, y0, params, keywords, window_name, t_end)`` (``y0`` and ``params`` contiguous
+    float arrays)."""
     model = _check_model(model)
     protocol = as_choice("protocol", protocol, PROTOCOLS)
     rate_natural = as_positive("rate_natural (per natural time)", rate_natural)
@@ -244,32 +295,26 @@ def integrate_fast(
     if fcoef is None:
         fcoef = _fcoef(*map(float, _beta_l0c(model, p)))
     b1, b2, b3 = (float(c) for c in fcoef)
-    try:
-        out = _core().run(
-            model,
-            y0,
-            p,
-            mu0=float(mu0),
-            rate=rate_natural,
-            law=_LAW[protocol],
-            t_ramp=float(t_ramp),
-            t_end=float(t_end),
-            window=wname,
-            t_after=t_after,
-            window_start=w0,
-            window_end=w1,
-            rtol=rtol,
-            atol=atol,
-            max_step=float(max_step),
-            b1=b1,
-            b2=b2,
-            b3=b3,
-            max_steps=max_steps,
-            record=bool(trajectory),
-        )
-    except ValueError as exc:
-        raise ParameterError(str(exc)) from None
-    return _finish(out, wname, w0, w1, trajectory, require_snap, t_end)
+    kw = dict(
+        mu0=float(mu0),
+        rate=rate_natural,
+        law=_LAW[protocol],
+        t_ramp=float(t_ramp),
+        t_end=float(t_end),
+        window=wname,
+        t_after=t_after,
+        window_start=w0,
+        window_end=w1,
+        rtol=rtol,
+        atol=atol,
+        max_step=float(max_step),
+        b1=b1,
+        b2=b2,
+        b3=b3,
+        max_steps=max_steps,
+        record=bool(trajectory),
+    )
+    return model, y0, p, kw, wname, t_end
 
 
 def _t_end(t_end, mu0, rate_natural, protocol, t_ramp, wname, w1) -> float:
@@ -315,16 +360,18 @@ def _finish(out: dict, wname, w0, w1, trajectory, require_snap, t_end) -> dict:
     return out
 
 
-def run_fast(exp) -> dict:
-    """One :class:`~truss.dynamics.Experiment` on the compiled core (:func:`integrate_fast`).
+def fast_arguments(exp) -> tuple:
+    """The validated arguments of the compiled core for :class:`~truss.dynamics.Experiment`
+    ``exp`` (:func:`core_arguments`; a named window's search for the snap ends at
+    :func:`~truss.dynamics._protocols.t_stop`, an interval window at its end).
 
-    A named window requires the snap; a window pair ``(start, end)`` ends the integration at
-    its end, snapped or not.
+    Computed once per experiment (:attr:`Experiment.fast_arguments` caches it), so repeated
+    runs of one experiment pay only for the integration.
     """
     window = exp.window_natural
     custom = isinstance(window, tuple)
     c = exp.coefficients
-    return integrate_fast(
+    model, y0, p, kw, wname, t_end = core_arguments(
         exp.model,
         exp.y0,
         exp.params(exp.mu0),
@@ -332,16 +379,36 @@ def run_fast(exp) -> dict:
         rate_natural=exp.rate_natural,
         protocol=exp.protocol,
         t_ramp=exp.t_ramp_natural,
+        t_end=window[1]
+        if custom
+        else t_stop(exp.mu0, exp.rate_natural, exp.protocol, exp.t_ramp_natural),
         window=window,
         t_osc=exp.t_osc,
         rtol=exp.rtol,
         atol=exp.atol,
         fcoef=(c["b1"], c["b2"], c["b3"]),
-        require_snap=not custom,
-        t_end=window[1]
-        if custom
-        else t_stop(exp.mu0, exp.rate_natural, exp.protocol, exp.t_ramp_natural),
     )
+    y0, p = y0.copy(), p.copy()  # the cached arguments are the experiment's own, read-only
+    y0.setflags(write=False)
+    p.setflags(write=False)
+    return model, y0, p, kw, wname, t_end
+
+
+def run_fast(exp) -> dict:
+    """One :class:`~truss.dynamics.Experiment` on the compiled core (:func:`integrate_fast`,
+    without the trajectory).
+
+    A named window requires the snap; a window pair ``(start, end)`` ends the integration at
+    its end, snapped or not. The core's arguments are validated once per experiment
+    (:func:`fast_arguments`).
+    """
+    model, y0, p, kw, wname, t_end = exp.fast_arguments
+    try:
+        out = _core().run(model, y0, p, **kw)
+    except ValueError as exc:
+        raise ParameterError(str(exc)) from None
+    custom = wname == "interval"
+    return _finish(out, wname, kw["window_start"], kw["window_end"], False, not custom, t_end)
 
 
 def _column(x, n: int, name: str) -> np.ndarray:

@@ -303,17 +303,25 @@ def window_mu_level(window: str, b1: float, b2: float) -> float | None:
     return None
 
 
+_EPS = float(np.finfo(float).eps)
+
+
 def window_end_tolerance(t_end):
     """Root tolerance (natural time) at a window's end ``t_end``: ``1e-15 max(1, |t|) + 4 ε |t|``
     (the reference path's Brent tolerances; the compiled path's are tighter)."""
+    if isinstance(t_end, float):
+        t = abs(t_end)
+        return 1e-15 * max(1.0, t) + 4.0 * _EPS * t
     t = np.abs(np.asarray(t_end, dtype=float))
-    out = 1e-15 * np.maximum(1.0, t) + 4.0 * np.finfo(float).eps * t
+    out = 1e-15 * np.maximum(1.0, t) + 4.0 * _EPS * t
     return out if out.ndim else float(out)
 
 
 def at_window_end(t_max, t_end):
     """Whether a maximum at ``t_max`` lies on the window's end ``t_end`` (both in natural
     time), to within :func:`window_end_tolerance`; vectorised."""
+    if isinstance(t_max, float) and isinstance(t_end, float):
+        return abs(t_max - t_end) <= window_end_tolerance(t_end)  # NaN end: False
     t_max = np.asarray(t_max, dtype=float)
     t_end = np.asarray(t_end, dtype=float)
     out = np.abs(t_max - t_end) <= window_end_tolerance(t_end)

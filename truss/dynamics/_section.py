@@ -5,7 +5,7 @@ Scene table ``[dynamics]`` (every key optional; rates are per ``t_osc``, the pap
 =================  =====================================  =================================
 key                meaning                                default
 =================  =====================================  =================================
-``model_level``    "linear", "quartic"                    "linear"
+``model_level``    "linear", "quartic", "exact"           chosen by the engine
 ``protocol``       "rest", "slow-manifold", "adiabatic",  "adiabatic"
                    "ramp"
 ``mu0``            initial end-shortening (> μ_c)         0.35
@@ -16,9 +16,12 @@ key                meaning                                default
 ``n_rates``        number of log-spaced rates             24
 ``nphase``         phases of the envelope (γ > 0)         8
 ``window``         a named window (``WINDOWS``)            "first-stroke"
-``method``         "auto", "fast", "reference"            "auto"
-``rtol``           integrator relative tolerance          1e-9
+``method``         "auto", "fast", "reference"            chosen by the engine
+``rtol``           integrator relative tolerance          chosen (1e-9 without a target)
 ``critical_mu0``   μ0 values of the critical-rate scan    [0.3, 0.35, 0.4, 0.5, 0.6, 0.8]
+``quantities``     what to compute: any of                all three
+                   "critical_points", "critical_rate",
+                   "amplification"
 =================  =====================================  =================================
 
 :func:`study` computes the section (statics, the critical rate per protocol and against μ0,
@@ -33,6 +36,7 @@ import numpy as np
 
 from .. import statics
 from ..validation import (
+    RATE_RANGE_T_OSC,
     ParameterError,
     as_choice,
     as_in_range,
@@ -40,7 +44,7 @@ from ..validation import (
     check_distinct,
     check_scene_types,
 )
-from ._critical import critical_rate
+from ._critical import CRITICAL_RATE_METHOD, critical_rate
 from ._protocols import DEFAULT_WINDOW, PROTOCOLS, WINDOWS
 
 __all__ = [
@@ -66,7 +70,11 @@ DEFAULTS = {
     "method": "auto",
     "rtol": 1e-9,
     "critical_mu0": [0.3, 0.35, 0.4, 0.5, 0.6, 0.8],
+    "quantities": ["critical_points", "critical_rate", "amplification"],
 }
+
+#: The quantities the section can compute (``quantities``), see :data:`truss.engine.QUANTITIES`.
+SECTION_QUANTITIES = ("critical_points", "critical_rate", "amplification")
 
 
 def _as_list(prefix, key, value, check):
@@ -98,7 +106,9 @@ def validate_scene_section(table: dict, prefix: str = "dynamics") -> dict:
     check_scene_types(table, DEFAULTS, prefix)
     out = {**DEFAULTS, **table}
     p = prefix
-    out["model_level"] = as_choice(f"{p}.model_level", out["model_level"], ("linear", "quartic"))
+    out["model_level"] = as_choice(
+        f"{p}.model_level", out["model_level"], ("linear", "quartic", "exact")
+    )
     out["protocol"] = as_choice(f"{p}.protocol", out["protocol"], PROTOCOLS)
     out["window"] = as_choice(f"{p}.window", out["window"], WINDOWS)
     out["method"] = as_choice(f"{p}.method", out["method"], ("auto", "fast", "reference"))
@@ -107,8 +117,8 @@ def validate_scene_section(table: dict, prefix: str = "dynamics") -> dict:
         p, "dalpha", out["dalpha"], lambda n, v: as_in_range(n, v, 0.0, 0.5, lo_open=True)
     )
     out["gamma"] = _as_list(p, "gamma", out["gamma"], lambda n, v: as_in_range(n, v, 0.0, 1000.0))
-    out["rate_min"] = as_in_range(f"{p}.rate_min", out["rate_min"], 1e-3, 100.0)
-    out["rate_max"] = as_in_range(f"{p}.rate_max", out["rate_max"], 1e-3, 100.0)
+    out["rate_min"] = as_in_range(f"{p}.rate_min", out["rate_min"], *RATE_RANGE_T_OSC)
+    out["rate_max"] = as_in_range(f"{p}.rate_max", out["rate_max"], *RATE_RANGE_T_OSC)
     if not out["rate_max"] > out["rate_min"]:
         raise ParameterError(
             f"{p}.rate_max must be > {p}.rate_min (got {out['rate_max']} <= {out['rate_min']})"
@@ -119,6 +129,19 @@ def validate_scene_section(table: dict, prefix: str = "dynamics") -> dict:
     out["critical_mu0"] = _as_list(
         p, "critical_mu0", out["critical_mu0"], lambda n, v: as_in_range(n, v, 0.26, 2.0)
     )
+    wanted = out["quantities"]
+    if not isinstance(wanted, list) or not wanted:
+        raise ParameterError(f"{p}.quantities must be a non-empty list (got {wanted!r})")
+    out["quantities"] = check_distinct(
+        f"{p}.quantities",
+        [as_choice(f"{p}.quantities[{i}]", q, SECTION_QUANTITIES) for i, q in enumerate(wanted)],
+    )
+    # what the scene fixed; the rest the engine chooses (truss.engine)
+    out["fixed"] = {
+        "model": table.get("model_level"),
+        "method": None if table.get("method", "auto") == "auto" else table["method"],
+        "rtol": table.get("rtol"),
+    }
     return out
 
 
@@ -191,6 +214,8 @@ class DynamicsStudy:
         One per (δα̂, γ), δα̂ outermost.
     curves_method : str
         ``"fast"`` (compiled core) or ``"reference"`` (SciPy).
+    choices : tuple of truss.engine.Choice
+        How the critical points, the adiabatic critical rate and the curves were obtained.
     """
 
     model_level: str
@@ -204,6 +229,7 @@ class DynamicsStudy:
     rates: np.ndarray
     curves: tuple
     curves_method: str
+    choices: tuple = ()
 
 
 #: Tolerances of the critical rate at the section's μ0, and of the scan against μ0.
@@ -211,7 +237,7 @@ _TOL_AT_MU0 = {"rtol": 1e-11, "atol": 1e-13, "xtol": 1e-10}
 _TOL_SCAN = {"rtol": 1e-10, "atol": 1e-12, "xtol": 1e-9}
 
 
-def study(config: dict, model: dict) -> DynamicsStudy:
+def study(config: dict, model: dict, accuracy=None) -> DynamicsStudy:
     """Compute the dynamics section: statics, critical rates and amplification curves.
 
     Parameters
@@ -219,25 +245,65 @@ def study(config: dict, model: dict) -> DynamicsStudy:
     config : dict
         A validated ``[dynamics]`` table (:func:`validate_scene_section`).
     model : dict
-        The scene's ``[model]`` table: ``beta``, ``l0c``, ``t_osc`` (see :mod:`truss.scenes`).
+        The scene's ``[model]`` table: ``beta``, ``l0c``, ``t_osc``, ``alpha`` (see
+        :mod:`truss.scenes`).
+    accuracy : truss.engine.Targets, optional
+        The scene's accuracy targets; each quantity (critical points, the adiabatic critical
+        rate, the amplification curves) is computed on the rung, method and tolerance the
+        engine picks for them (:mod:`truss.engine`), recorded in :attr:`DynamicsStudy.choices`.
     """
+    from ..engine import Targets, answer
+    from ..statics import critical_points_outcome
+
+    accuracy = accuracy or Targets(alpha=model.get("alpha"))
     truss = {k: float(model[k]) for k in ("beta", "l0c", "t_osc")}
+    fixed = config["fixed"]
+    choices = []
+    wanted = config["quantities"]
+    if "critical_points" in wanted:
+        _, ch = answer(
+            accuracy.request("critical_points"),
+            lambda att, sub: critical_points_outcome(
+                att, sub, beta=truss["beta"], l0c=truss["l0c"]
+            ),
+        )
+        choices.append(ch)
     cp = statics.critical_points(beta=truss["beta"], l0c=truss["l0c"])
     periods = statics.oscillation_periods(0.25, model="quartic", **truss)
     branches = tuple((da, _inverted_branch(da, truss)) for da in [0.0, *config["dalpha"]])
-    critical = {
-        p: critical_rate(mu0=config["mu0"], protocol=p, **truss, **_TOL_AT_MU0) for p in PROTOCOLS
-    }
-    scans = tuple(_critical_scan(p, config["critical_mu0"], truss) for p in PROTOCOLS)
-    method = "fast" if _fast_ok(config["method"], config["model_level"]) else "reference"
+    critical, scans = {}, ()
+    if "critical_rate" in wanted:
+        req = accuracy.request(
+            "critical_rate",
+            paths=("scipy-DOP853",),
+            method_label=CRITICAL_RATE_METHOD,
+            default_rtol=_TOL_AT_MU0["rtol"],
+            rtol_max=1e-6,
+        )
+        crit_outcome, ch = answer(req, lambda att, sub: _critical_outcome(att, config, truss))
+        choices.append(ch)
+        critical = {
+            p: crit_outcome.payload
+            if p == "adiabatic"
+            else critical_rate(mu0=config["mu0"], protocol=p, **truss, **_TOL_AT_MU0)
+            for p in PROTOCOLS
+        }
+        scans = tuple(_critical_scan(p, config["critical_mu0"], truss) for p in PROTOCOLS)
     rates = np.geomspace(config["rate_min"], config["rate_max"], config["n_rates"])
-    curves = tuple(
-        _amplification(rates, da, g, config, truss, method)
-        for da in config["dalpha"]
-        for g in config["gamma"]
-    )
+    curves, method, level = (), None, fixed["model"]
+    if "amplification" in wanted:
+        req = accuracy.request(
+            "amplification",
+            model=fixed["model"],
+            method=fixed["method"],
+            rtol=fixed["rtol"],
+            default_rtol=config["rtol"],
+        )
+        outcome, ch = answer(req, lambda att, sub: _curves_outcome(att, sub, rates, config, truss))
+        choices.append(ch)
+        curves, method, level = outcome.payload
     return DynamicsStudy(
-        model_level=config["model_level"],
+        model_level=level,
         protocol=config["protocol"],
         mu0=config["mu0"],
         critical_points=cp,
@@ -248,6 +314,55 @@ def study(config: dict, model: dict) -> DynamicsStudy:
         rates=rates,
         curves=curves,
         curves_method=method,
+        choices=tuple(choices),
+    )
+
+
+def _critical_outcome(attempt, config, truss):
+    """The engine's ``compute`` of the adiabatic critical rate at the section's μ0."""
+    from ..engine import Outcome
+
+    rtol = attempt.rtol
+    cr = critical_rate(
+        mu0=config["mu0"],
+        protocol="adiabatic",
+        model=attempt.model,
+        **truss,
+        rtol=rtol,
+        atol=1e-2 * rtol,
+        xtol=max(1e-12, 0.1 * rtol),
+    )
+    return Outcome(
+        values=np.array([cr.rate]), integration_error=np.array([cr.rate_error]), payload=cr
+    )
+
+
+def _curves_outcome(attempt, subset, rates, config, truss):
+    """The engine's ``compute`` of the amplification curves (flat points: curve-major)."""
+    from ..engine import Outcome
+
+    method = attempt.method
+    if method == "fast" and not _fast_ok("fast", attempt.model):
+        method = "reference"
+    cases = [(da, g) for da in config["dalpha"] for g in config["gamma"]]
+    n = len(rates)
+    wanted = np.arange(len(cases) * n) if subset is None else np.asarray(subset)
+    curves, values, errors, rate_of = [], [], [], []
+    for ic, (da, g) in enumerate(cases):
+        idx = wanted[(wanted >= ic * n) & (wanted < (ic + 1) * n)] - ic * n
+        if idx.size == 0:
+            continue
+        curve, err = _amplification(rates[idx], da, g, config, truss, method, attempt)
+        curves.append(curve)
+        values.append(curve.envelope)
+        errors.append(err)
+        rate_of.append(rates[idx])
+    values = np.concatenate(values)
+    return Outcome(
+        values=values,
+        integration_error=np.concatenate(errors),
+        indicators={"max_abs_psi_a": values, "rate": np.concatenate(rate_of)},
+        payload=(tuple(curves), method, attempt.model),
     )
 
 
@@ -287,12 +402,16 @@ def _fast_ok(method: str, model_level: str) -> bool:
     return ok
 
 
-def _amplification(rates, dalpha, gamma, config, truss, method) -> AmplificationCurve:
+def _amplification(rates, dalpha, gamma, config, truss, method, attempt):
+    """One phase-envelope curve and the integration error of its envelope (absolute)."""
     psi_a0 = gamma * dalpha
     nph = config["nphase"] if psi_a0 > 0 else 1
     phases = np.linspace(0, 2 * np.pi, nph, endpoint=False)
     from ..sweeps import sweep  # built on this package
 
+    extra = {"alpha": attempt.alpha} if attempt.model == "exact" else {}
+    if attempt.integrator is not None:
+        extra["integrator"] = attempt.integrator
     grid = sweep(
         rate=rates,
         phase=phases,
@@ -300,16 +419,20 @@ def _amplification(rates, dalpha, gamma, config, truss, method) -> Amplification
         psi_a0=psi_a0,
         mu0=config["mu0"],
         protocol=config["protocol"],
-        model=config["model_level"],
+        model=attempt.model,
         **truss,
+        **extra,
         time_unit="t_osc",
         window=config["window"],
-        rtol=config["rtol"],
-        atol=config["rtol"] * 1e-3,
+        rtol=attempt.rtol,
+        atol=attempt.rtol * 1e-3,
         method=method,
         n_workers=None if method == "fast" else 1,
         progress=False,
     )
     vals = grid["max_abs_psi_a"].values[:, 0, 0, :]  # (rate, phase)
-    best = phases[np.argmax(vals, axis=1)]
-    return AmplificationCurve(dalpha, gamma, psi_a0, phases, vals.max(axis=1), best)
+    errs = grid["max_abs_psi_a_error"].values[:, 0, 0, :]
+    best_i = np.argmax(vals, axis=1)
+    rows = np.arange(len(rates))
+    curve = AmplificationCurve(dalpha, gamma, psi_a0, phases, vals.max(axis=1), phases[best_i])
+    return curve, errs[rows, best_i]

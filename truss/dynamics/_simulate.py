@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import statics
 from ..validation import ParameterError, as_int_in_range
 from ._experiment import Experiment, as_experiment
 from ._fast import run_fast
@@ -120,6 +121,43 @@ class SimulationResult:
             errors = self.__dict__.get("errors")
             return None if errors is None else errors[key]
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+    def __repr__(self) -> str:
+        from .._display import block, number, per_time
+
+        e = self.errors or {}
+        unit = self.time_unit if self.time_unit == "t_osc" else "natural time"
+        end = "  (at the window's end: still growing)" if self.at_window_end else ""
+        return block(
+            f"SimulationResult ({self.model} model, {self.protocol} start, {self.method} path)",
+            [
+                ("rate", f"|μ̇| = {number(self.rate)} {per_time(self.time_unit)}"),
+                (
+                    "start",
+                    f"μ0 = {number(self.mu0)}, δα̂ = {number(self.dalpha)}, "
+                    f"ψ_A⁰ = {number(self.psi_a0)}, phase = {number(self.phase, digits=4)} rad",
+                ),
+                (
+                    "window",
+                    f"{self.window_name}: [{number(self.window[0], digits=5)}, "
+                    f"{number(self.window[1], digits=5)}] {unit}",
+                ),
+                ("max|ψ_A|", number(self.max_abs_psi_a, e.get("max_abs_psi_a")) + end),
+                ("t_max", f"{number(self.t_max, e.get('t_max'))} {unit}"),
+                None
+                if self.amplification is None
+                else ("amplification", number(self.amplification, e.get("amplification"))),
+                None if self.growth is None else ("growth", number(self.growth, e.get("growth"))),
+                None
+                if self.t_snap is None
+                else (
+                    "snap",
+                    f"t = {number(self.t_snap, e.get('t_snap'))} {unit}, "
+                    f"μ = {number(self.mu_snap, e.get('mu_snap'))}",
+                ),
+                ("errors", "estimated (± above)" if self.errors else "not estimated"),
+            ],
+        )
 
     def summary(self) -> dict:
         """JSON-able scalars (no arrays, no NaN): the values, ``at_window_end`` and the error
@@ -289,8 +327,11 @@ def _simulate_fast(exp):
     t_snap = float(out["t_snap"]) if out["snapped"] else None
     w = exp.window_natural if custom else (0.0, float(out["window_end"]))
     t = np.array([0.0, float(out["t_final"])])
-    y = np.column_stack([exp.y0, out["y_final"]])
-    psi = np.asarray(exp.to_reduced(y, exp.mu0))
+    y0 = exp.y0
+    y = np.empty((y0.size, 2))
+    y[:, 0] = y0
+    y[:, 1] = out["y_final"]
+    psi = y if statics.is_reduced(exp.model) else np.asarray(exp.to_reduced(y, exp.mu0))
     wname = "custom" if custom else exp.window
     vmax, tmax = float(out["max_abs_psi_a"]), float(out["t_max"])
     return _result(exp, None, t_snap, vmax, tmax, w, wname, t=t, y=y, psi=psi)
@@ -320,6 +361,26 @@ class PhaseEnvelope:
     best_phase: float
     amplification: float | None
     growth: float | None
+
+    def __repr__(self) -> str:
+        from .._display import block, number
+
+        return block(
+            f"PhaseEnvelope (max over {len(self.phases)} precursor phases)",
+            [
+                ("envelope", f"max|ψ_A| = {number(self.envelope)}"),
+                ("best phase", f"{number(self.best_phase, digits=5)} rad"),
+                None
+                if self.amplification is None
+                else ("amplification", number(self.amplification)),
+                None if self.growth is None else ("growth", number(self.growth)),
+                (
+                    "per phase",
+                    f"{number(float(min(self.max_abs_psi_a)))} … "
+                    f"{number(float(max(self.max_abs_psi_a)))}",
+                ),
+            ],
+        )
 
 
 def phase_envelope(

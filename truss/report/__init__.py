@@ -11,9 +11,17 @@ It imports only the public names of the other packages.
 
 from __future__ import annotations
 
-from . import asymptotics, dynamics, markdown, rod, tables
+from . import asymptotics, dynamics, markdown, rod, statics, tables
 
-__all__ = ["asymptotics", "dynamics", "markdown", "rod", "tables", "write_section"]
+__all__ = [
+    "asymptotics",
+    "dynamics",
+    "markdown",
+    "rod",
+    "statics",
+    "tables",
+    "write_section",
+]
 
 
 def write_section(name: str, study, outdir) -> dict:
@@ -24,5 +32,7 @@ def write_section(name: str, study, outdir) -> dict:
     dict
         The section's JSON-able summary; ``files`` lists the files written.
     """
-    module = {"dynamics": dynamics, "asymptotics": asymptotics, "rod": rod}[name]
+    module = {"statics": statics, "dynamics": dynamics, "asymptotics": asymptotics, "rod": rod}[
+        name
+    ]
     return module.write_report_section(study, outdir)

@@ -26,12 +26,18 @@ def write_report_section(study: DynamicsStudy, outdir) -> dict:
     files = [
         _statics_table(study, outdir / "dynamics_statics.csv"),
         _branches_figure(study, outdir / "dynamics_branches.png"),
-        _critical_table(study, outdir / "dynamics_critical_rate.csv"),
-        _scan_table(study, outdir / "dynamics_critical_rate_vs_mu0.csv"),
-        _scan_figure(study, outdir / "dynamics_critical_rate_vs_mu0.png"),
-        _amplification_table(study, outdir / "dynamics_amplification.csv"),
-        _amplification_figure(study, outdir / "dynamics_amplification.png"),
     ]
+    if study.critical:  # the scene asked for the critical rate
+        files += [
+            _critical_table(study, outdir / "dynamics_critical_rate.csv"),
+            _scan_table(study, outdir / "dynamics_critical_rate_vs_mu0.csv"),
+            _scan_figure(study, outdir / "dynamics_critical_rate_vs_mu0.png"),
+        ]
+    if study.curves:  # the scene asked for the amplification curves
+        files += [
+            _amplification_table(study, outdir / "dynamics_amplification.csv"),
+            _amplification_figure(study, outdir / "dynamics_amplification.png"),
+        ]
     return {**summary(study), "files": files}
 
 
@@ -73,7 +79,8 @@ def _branches_figure(study: DynamicsStudy, path: pathlib.Path) -> str:
                 ax[k].plot(s.mu, s.q[k], "kx" if s.kind == "fold" else "ko", ms=4)
     ax[0].set(xlabel="μ", ylabel="ψ_S", title="inverted branch (quartic model)")
     ax[1].set(xlabel="μ", ylabel="ψ_A", title="x: fold, o: branch point")
-    ax[0].legend(fontsize=7)
+    if study.branches:
+        ax[0].legend(fontsize=7)
     return save_figure(fig, path, dpi=110)
 
 
@@ -144,8 +151,9 @@ def _amplification_figure(study: DynamicsStudy, path: pathlib.Path) -> str:
     for cv in study.curves:
         label = f"δα̂={cv.dalpha:g}, γ={cv.gamma:g}"
         ax.loglog(study.rates, cv.envelope / cv.dalpha, marker=".", lw=1, label=label)
-    rate_c = study.critical[study.protocol].rate
-    ax.axvline(rate_c, color="k", ls=":", lw=1, label=f"|μ̇|_c ({study.protocol})")
+    if study.protocol in study.critical:
+        rate_c = study.critical[study.protocol].rate
+        ax.axvline(rate_c, color="k", ls=":", lw=1, label=f"|μ̇|_c ({study.protocol})")
     ax.set(
         xlabel="|μ̇| (per t_osc)",
         ylabel="G = max|ψ_A| / δα̂ (phase envelope)",

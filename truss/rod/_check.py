@@ -13,12 +13,13 @@ independent of c; the growth is reported raw (rod: θ_max/δα; truss: ψ_A,max/
 and mapped (c × truss).
 
 Window: by default the rod's θ_max is taken up to the end of the snap motion ("snap": the first
-maximum of h after its upward zero crossing) and the truss's max|ψ_A| over "through-snap"
-(snap + one t_osc). The rod's asymmetry peaks after h crosses zero, so "to-snap" misses it
-(𝒜_rod ≈ 1); after the snap the rod's natural state has a 2:1 internal resonance (symmetric
-period 0.0544, antisymmetric 0.1086 L²√(ρA/B)) that parametrically pumps the asymmetry within
-one t*, which the truss (periods 9.48 and 8.58) does not have, so the rod's "through-snap"
-measures different physics.
+maximum of h after its upward zero crossing) and the truss's max|ψ_A| over the same stroke
+("first-stroke": the first maximum of ψ_S after the snap); the rod's "through-snap" is
+compared with the truss's "through-snap", "to-snap" with "to-snap". The rod's asymmetry peaks
+after h crosses zero, so "to-snap" misses it (𝒜_rod ≈ 1); after the snap the rod's natural
+state has a 2:1 internal resonance (symmetric period 0.0544, antisymmetric 0.1086 L²√(ρA/B))
+that parametrically pumps the asymmetry within one t*, which the truss (periods 9.48 and 8.58)
+does not have, so the rod's "through-snap" measures different physics.
 
 Precursor pulse: the rod's horizontal body force acts for half a period of the lowest
 antisymmetric mode, at fixed μ0 (ends held), which puts the precursor mostly into that mode; an
@@ -29,6 +30,12 @@ Precursor phase: for the rod it is set by holding the ends at μ0 for a fraction
 antisymmetric period after the pulse (so μ0 is the same in every run; the paper instead shifts
 μ0, which at |μ̇| ~ 0.25 would move μ0 by ~0.5), for the truss by the initial phase; both report
 the envelope (max over the phases).
+
+Calibrated comparison: :func:`check` also returns ``calibration`` (the truss fitted to this
+rod, :func:`truss.rod.calibrate`), ``validity`` (the like-for-like map of
+:func:`truss.rod.validity_map` on a small grid: rows with rate, dalpha, gamma, model, quantity,
+rod, rod_error, truss, rel_diff, grade) and ``time_unit_effect`` (the same map for the quartic
+truss at γ = 0 with each choice of the time-unit mode).
 """
 
 from __future__ import annotations
@@ -40,10 +47,20 @@ import numpy as np
 
 from .. import dynamics, statics
 from ..constants import BETA, L0C, T_STAR
-from ..validation import as_choice, as_in_range, as_int_in_range, as_positive
+from ..validation import ParameterError, as_choice, as_in_range, as_int_in_range, as_positive
+from ._calibration import MIN_NODES as CALIBRATION_MIN_NODES
+from ._calibration import TIME_UNIT_MODES, calibrate
 from ._model import ArchSpec, Protocol
-from ._run import antisymmetric_period, critical_mu, equilibrium, fold_mu, run
+from ._run import (
+    antisymmetric_period,
+    critical_mu,
+    equilibrium,
+    fold_mu,
+    inverted_branch,
+    run,
+)
 from ._shallow import shallow_bifurcation, shallow_fold
+from ._validity import MODELS, grade_table, validity_map
 
 __all__ = ["check", "mapping_factor", "CHECK_DEFAULTS"]
 
@@ -65,7 +82,13 @@ def mapping_factor(
     Returns ``{"c", "rod_theta_per_dalpha" (θ/δα), "truss_psi_a_per_dalpha" (ψ_A/δα̂)}``.
     """
     a = ArchSpec(**{**arch.__dict__, "dalpha": dalpha})
-    th = equilibrium(a, mu)["theta"] / (a.alpha * dalpha)
+    if mu >= 0.35:
+        th = equilibrium(a, mu)["theta"] / (a.alpha * dalpha)
+    else:  # continued from μ = 0.35 (Newton from the shallow shape can fail near the fold)
+        path = inverted_branch(a, list(np.linspace(0.35, mu, 9)))
+        if len(path["mu"]) < 9:
+            raise ParameterError(f"the rod's inverted branch does not reach mu = {mu:g}")
+        th = float(path["theta"][-1]) / (a.alpha * dalpha)
     eq = statics.equilibrium(mu, dalpha=dalpha, model=model, beta=beta, l0c=l0c)
     psi = float(eq.q[1]) / dalpha
     return {"c": th / psi, "rod_theta_per_dalpha": th, "truss_psi_a_per_dalpha": psi}
@@ -129,6 +152,12 @@ def check(
     n_phase: int = 6,
     t_star: float = T_STAR,
     window: str = "snap",
+    time_unit_mode: str = "antisymmetric",
+    validity_rates=(0.1, 0.5),
+    validity_dalphas=(0.01,),
+    validity_gammas=(0.0, 1.0),
+    validity_models=MODELS,
+    validity_phases: int = 2,
     **kwargs,
 ) -> dict:
     """Run the matched scenarios; returns a JSON-able dict (see the module docstring).
@@ -158,8 +187,14 @@ def check(
         state's lowest — antisymmetric — mode at μ = 1/4) or e.g. 0.0544 (its symmetric mode,
         the mode the truss's t_osc = 9.477 measures).
     window : {"to-snap", "snap", "through-snap"}
-        The rod's window of θ_max; the truss uses "to-snap" for "to-snap", else
-        "through-snap".
+        The rod's window of θ_max; the truss uses the same window ("first-stroke" for the
+        rod's "snap").
+    time_unit_mode : {"antisymmetric", "symmetric"}
+        Mode whose period is the common time unit of the calibrated comparison.
+    validity_rates, validity_dalphas, validity_gammas, validity_models, validity_phases
+        The grid of the calibrated like-for-like map (:func:`truss.rod.validity_map`; rates
+        per period of the chosen mode) and the rod's precursor phases there. The calibration
+        and the map use ``max(n_nodes, 41)`` nodes (their mesh-error estimates need it).
     """
     setup, out = _setup(experiment, kwargs, locals())
     c = out["mapping"]["at_mu0"]["c"]
@@ -169,6 +204,48 @@ def check(
         "dalpha": dalpha_fixed,
         "rate": rate_fixed,
         "rows": _theta_rows(setup, forces, dalpha_fixed, rate_fixed, c),
+    }
+    # the calibrated comparison needs >= 41 nodes (Richardson over n and 2n - 1 nodes; the
+    # rod's mesh error from (n + 1)/2 nodes): a coarser check mesh is raised to 41 there
+    n_cal = max(setup.arch.n_nodes, CALIBRATION_MIN_NODES)
+    cal = calibrate(
+        setup.arch.alpha,
+        extensibility=setup.arch.extensibility,
+        n_nodes=n_cal,
+        mu0=setup.truss.mu0,
+        time_unit_mode=time_unit_mode,
+    )
+    out["calibration"] = cal.as_dict()
+    grid = dict(
+        rates=validity_rates,
+        n_nodes=n_cal,
+        dt=dt,
+        mu0=setup.truss.mu0,
+        n_phase=validity_phases,
+    )
+    vm = validity_map(
+        cal, dalphas=validity_dalphas, gammas=validity_gammas, models=validity_models, **grid
+    )
+    out["validity"] = vm["rows"]
+    out["validity_settings"] = {**vm["settings"], "definitions": vm["definitions"]}
+    out["validity_grades"] = grade_table(vm["rows"])
+    # the chosen mode's rows are in the map already; only the other mode is run
+    da0 = tuple(validity_dalphas)[0]
+    out["time_unit_effect"] = {
+        mode: (
+            [
+                r
+                for r in vm["rows"]
+                if r["model"] == "quartic" and r["gamma"] == 0.0 and r["dalpha"] == da0
+            ]
+            if mode == cal.time_unit_mode
+            and "quartic" in validity_models
+            and 0.0 in validity_gammas
+            else validity_map(
+                cal.with_time_unit(mode), dalphas=(da0,), gammas=(0.0,), models=("quartic",), **grid
+            )["rows"]
+        )
+        for mode in TIME_UNIT_MODES
     }
     out["summary"] = _summarise(out)
     return _clean(out)
@@ -184,7 +261,7 @@ def _setup(experiment, kwargs, args):
     n_phase = as_int_in_range("n_phase", args["n_phase"], 1, 64)
     t_star = as_positive("t_star", args["t_star"])
     window = as_choice("window", args["window"], ("to-snap", "snap", "through-snap"))
-    truss_window = "to-snap" if window == "to-snap" else "through-snap"
+    truss_window = {"to-snap": "to-snap", "snap": "first-stroke"}.get(window, "through-snap")
     truss = dynamics.as_experiment(experiment, kwargs, CHECK_DEFAULTS)
     truss = truss.replace(protocol="rest", window=truss_window, rate=None, phase=0.0)
     arch0 = ArchSpec(alpha=alpha, n_nodes=n_nodes, extensibility=args["extensibility"])

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["abs_max", "half_peak_to_peak"]
+__all__ = ["abs_max", "half_peak_to_peak", "ripple"]
 
 
 def _refine(t, y, i):
@@ -54,3 +54,17 @@ def half_peak_to_peak(t, y, t_lo, t_hi):
     ymax = max(_refine(t, y, imax)[1], y[imax])
     ymin = min(_refine(t, y, imin)[1], y[imin])
     return 0.5 * float(ymax - ymin)
+
+
+def ripple(t, y, t0, half_width, degree: int = 4) -> float:
+    """Largest deviation of the samples of y within ``t0 ± half_width`` from their least-squares
+    polynomial of ``degree`` (numpy.polynomial): the amplitude of the content faster than the
+    window, e.g. the high modes a sudden start excites (0 with fewer than degree + 3 samples)."""
+    t = np.asarray(t)
+    y = np.asarray(y)
+    sel = np.nonzero(np.abs(t - t0) <= half_width)[0]
+    if sel.size < degree + 3:
+        return 0.0
+    x = t[sel] - t0
+    fit = np.polynomial.Polynomial.fit(x, y[sel], degree)
+    return float(np.max(np.abs(y[sel] - fit(x))))

@@ -261,13 +261,23 @@ class RodResult:
     theta_osc : float
         Precursor amplitude: half the peak-to-peak of θ over the θ_osc window.
     amplification : float or None
-        𝒜 = θ_max / θ_osc (None if θ_osc is at round-off level, < 1e-12).
+        𝒜 = θ_max / θ_osc; None where it is not defined: without a precursor pulse (θ_osc then
+        measures the slow drift of θ under the imperfection and the unloading, not an
+        oscillation) or with θ_osc at round-off level (< 1e-12). ``amplification_note`` says
+        why.
     growth : float or None
         G = θ_max / δα with δα = α δα̂ (None if δα̂ = 0).
     window : tuple of float
     arch, protocol : ArchSpec, Protocol
     stats : dict
         Steps, rejected steps, Newton iterations, smallest step.
+    amplification_note : str
+        Empty when 𝒜 is defined, else the reason it is not.
+    errors : dict or None
+        Error estimates of the headline values when :func:`truss.rod.run` was asked for them
+        (``accuracy=`` or ``mesh_error=True``): ``time`` and ``mesh`` (absolute estimates of
+        θ_max, θ_osc, 𝒜, G, μ_snap), ``total`` (their sum), ``dt`` (the step used, t*),
+        ``accuracy`` (the requested relative accuracy on θ_max), ``met`` and ``method``.
     """
 
     t: np.ndarray
@@ -296,6 +306,33 @@ class RodResult:
     arch: ArchSpec
     protocol: Protocol
     stats: dict
+    amplification_note: str = ""
+    errors: dict | None = None
+
+    def __repr__(self) -> str:
+        a, p = self.arch, self.protocol
+
+        def f(v):
+            return "None" if v is None else f"{v:.6g}"
+
+        amp = f(self.amplification) if self.amplification is not None else "undefined"
+        err = ""
+        if self.errors is not None:
+            e = self.errors["total"]["theta_max"]
+            err = f" ± {e:.2g} (time + mesh estimate)"
+        lines = [
+            f"RodResult(alpha={a.alpha:g} rad, dalpha={a.dalpha:g}, n_nodes={a.n_nodes}, "
+            f"rate={p.rate:g} per t*, loading={p.loading!r}, window={p.window!r})",
+            f"  theta_max     {f(self.theta_max)} rad{err} at t = {self.t_theta_max:.4g} t*",
+            f"  theta_osc     {f(self.theta_osc)} rad",
+            f"  amplification {amp}"
+            + (f" ({self.amplification_note})" if self.amplification_note else ""),
+            f"  growth        {f(self.growth)}",
+            f"  mu_snap       {f(self.mu_snap)} at t_snap = {f(self.t_snap)} t*",
+            f"  window        [{self.window[0]:.4g}, {self.window[1]:.4g}] t*; "
+            f"{len(self.t)} samples, {self.stats['steps']} steps, dt = {p.dt:g} t*",
+        ]
+        return "\n".join(lines)
 
     def summary(self) -> dict:
         """JSON-able summary (keys theta_max, theta_osc, amplification, growth, mu_snap, ...)."""
@@ -303,6 +340,7 @@ class RodResult:
             "theta_max": float(self.theta_max),
             "theta_osc": float(self.theta_osc),
             "amplification": None if self.amplification is None else float(self.amplification),
+            "amplification_note": self.amplification_note,
             "growth": None if self.growth is None else float(self.growth),
             "mu_snap": None if self.mu_snap is None else float(self.mu_snap),
             "t_snap": None if self.t_snap is None else float(self.t_snap),
@@ -314,4 +352,5 @@ class RodResult:
             "time_unit": "t_star",
             "t_star": float(self.protocol.t_star),
             **{k: (float(v) if isinstance(v, float) else int(v)) for k, v in self.stats.items()},
+            **({} if self.errors is None else {"errors": self.errors}),
         }

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from ..validation import ParameterError, as_choice
+from ..validation import ParameterError, as_choice, as_in_range, as_int_in_range
 from ._core import RodSolverError, core, make_config, translate_errors
-from ._measure import abs_max, half_peak_to_peak
+from ._measure import abs_max, half_peak_to_peak, ripple
 from ._model import T_STAR, ArchSpec, Protocol, RodResult
 
 __all__ = ["run", "equilibrium", "modes", "inverted_branch", "critical_mu", "fold_mu"]
@@ -87,15 +89,167 @@ def antisymmetric_period(arch: ArchSpec, mu0: float, t_star: float) -> float:
     return float(md["period"][j])
 
 
-def run(arch: ArchSpec, protocol: Protocol, *, record_every: int = 1) -> RodResult:
+NO_PRECURSOR_NOTE = (
+    "not defined: no precursor pulse (force = 0 or force_duration = 0), theta_osc measures the "
+    "drift of theta, not an oscillation"
+)
+ROUNDOFF_NOTE = "not defined: theta_osc < 1e-12 rad (round-off level)"
+
+
+def run(
+    arch: ArchSpec,
+    protocol: Protocol,
+    *,
+    record_every: int = 1,
+    accuracy: float | None = None,
+    mesh_error: bool = False,
+) -> RodResult:
     """Run one experiment: the inverted state at μ0, then unloading through the snap.
 
     The whole time loop runs in C++ with the GIL released. Raises :class:`ParameterError` for
     bad input (also caught in C++) and :class:`RodSolverError` if the solver fails or the arch
     does not snap before ``protocol.t_max``.
+
+    Parameters
+    ----------
+    arch, protocol : ArchSpec, Protocol
+    record_every : int
+        Record every n-th step.
+    accuracy : float, optional
+        Requested relative accuracy of θ_max in time (e.g. 0.01): step doubling from
+        ``protocol.dt`` (runs at Δt and Δt/2, Richardson estimate ``|θ(Δt) − θ(Δt/2)|/3`` of
+        the error of the Δt/2 run, Newmark being second order, plus the high-frequency ripple
+        of θ around t_max, which is not second order), halving Δt until the estimate is at
+        most ``accuracy · θ_max`` (at most 4 halvings; ``errors["met"]`` says whether it was
+        met). The finer run is returned. None: one run at ``protocol.dt``, no estimate.
+        After a sudden start the ripple sets a floor of about 0.3-0.5 % on θ_max (a smooth
+        start, ``t_ramp > 0``, removes it).
+    mesh_error : bool
+        Also estimate the mesh error by Richardson in the nodes: a second run on the mesh of
+        half as many edges, error of the fine one ``|v_N − v_coarse|/3`` (second order in ℓ).
+
+    Returns
+    -------
+    RodResult
+        With ``errors`` filled when ``accuracy`` or ``mesh_error`` is given (absolute
+        estimates, same units as the values).
+
+    Notes
+    -----
+    A sudden start excites the strip's axial waves, of period ``2 √extensibility``
+    L²√(ρA/B) (``errors["axial_period"]``, t* units; 0.0059 t* for extensibility 1e-7). While
+    Δt does not resolve them (``errors["axial_waves_resolved"]``: Δt ≤ period/8) the time
+    error of μ_snap and t_snap is not in its asymptotic regime and its estimate can be low
+    (measured: 3e-4 in μ_snap at Δt = 0.0025 t*, 0.5 per t*, against an estimate of 1e-5);
+    θ_max, a property of the bending motion, is not affected (1.4e-7 against 1.1e-6).
     """
     if not isinstance(arch, ArchSpec) or not isinstance(protocol, Protocol):
         raise ParameterError("run(arch, protocol) needs an ArchSpec and a Protocol")
+    record_every = as_int_in_range("record_every", record_every, 1, 10**9)
+    if accuracy is None and not mesh_error:
+        return _run_once(arch, protocol, record_every)
+    if accuracy is not None:
+        accuracy = as_in_range("accuracy", accuracy, 0.0, 0.5, lo_open=True)
+    if mesh_error and arch.n_nodes < MESH_ERROR_MIN_NODES:
+        raise ParameterError(
+            f"mesh_error needs n_nodes >= {MESH_ERROR_MIN_NODES} (got {arch.n_nodes}): the "
+            "coarse mesh of the estimate, (n_nodes + 1)/2 nodes, must hold the inverted state"
+        )
+    return _with_errors(arch, protocol, record_every, accuracy, bool(mesh_error))
+
+
+#: Values whose error estimates are reported.
+ESTIMATED = ("theta_max", "theta_osc", "amplification", "growth", "mu_snap")
+#: Largest number of step halvings of :func:`run`'s accuracy control.
+MAX_HALVINGS = 4
+#: Half-width (t*) of the window around t_max in which the high-frequency ripple is measured.
+RIPPLE_HALF_WIDTH = 0.05
+#: Smallest mesh of ``run(..., mesh_error=True)`` (its coarse mesh then has 21 nodes).
+MESH_ERROR_MIN_NODES = 41
+
+
+def _values(r: RodResult) -> dict:
+    return {k: getattr(r, k) for k in ESTIMATED}
+
+
+def _richardson(coarse: dict, fine: dict) -> dict:
+    """|v_coarse − v_fine| / 3 (second order, ratio 2), None where a value is undefined."""
+    return {
+        k: (None if coarse[k] is None or fine[k] is None else abs(coarse[k] - fine[k]) / 3.0)
+        for k in fine
+    }
+
+
+def _add_ripple(err: dict, r: RodResult) -> dict:
+    """Add the unresolved high-frequency ripple around t_max (:func:`ripple`) to the step-doubling
+    estimates of θ_max, θ_osc, 𝒜 and G: a sudden start or pulse excites high modes whose
+    aliasing is not second order in Δt (measured: θ_max moves by ±0.3 % between Δt = 0.005 and
+    0.0003 t* after a sudden start, smoothly at second order after a ramp)."""
+    rip = ripple(r.t, r.theta, r.t_theta_max, RIPPLE_HALF_WIDTH)
+    out = dict(err)
+    out["ripple_theta"] = rip
+    for k, scale in (
+        ("theta_max", 1.0),
+        ("theta_osc", 1.0),
+        ("growth", None if r.growth is None else r.growth / r.theta_max),
+        ("amplification", None if r.amplification is None else r.amplification / r.theta_max),
+    ):
+        if out.get(k) is not None and scale is not None:
+            out[k] = out[k] + rip * scale
+    return out
+
+
+def _with_errors(arch, protocol, record_every, accuracy, mesh_error) -> RodResult:
+    import dataclasses
+
+    p = protocol
+    coarse = _run_once(arch, p, record_every)
+    time_err = None
+    met = None
+    if accuracy is not None:
+        for _ in range(MAX_HALVINGS):
+            p = dataclasses.replace(p, dt=p.dt / 2)
+            fine = _run_once(arch, p, record_every)
+            time_err = _add_ripple(_richardson(_values(coarse), _values(fine)), fine)
+            coarse = fine
+            met = time_err["theta_max"] <= accuracy * fine.theta_max
+            if met:
+                break
+    res = coarse
+    mesh_err = None
+    if mesh_error:
+        n_c = (arch.n_nodes + 1) // 2
+        n_c += 1 - n_c % 2  # odd
+        a_c = dataclasses.replace(arch, n_nodes=n_c)
+        r_c = _run_once(a_c, p, record_every)
+        # Richardson in ell = 1/(n - 1): fine/coarse ratio (n_c - 1)/(n - 1) ≈ 1/2
+        ratio = (arch.n_nodes - 1) / (n_c - 1)
+        mesh_err = {
+            k: (None if v is None else v * 3.0 / (ratio**2 - 1.0))
+            for k, v in _richardson(_values(r_c), _values(res)).items()
+        }
+    total = {}
+    for k in ESTIMATED:
+        parts = [e[k] for e in (time_err, mesh_err) if e is not None]
+        total[k] = None if any(v is None for v in parts) else float(sum(parts))
+    # lowest axial mode of the clamped strip: period 2 L / c, c = sqrt(EA/rhoA) (core units)
+    axial = 2.0 * math.sqrt(arch.extensibility) / p.t_star
+    errors = {
+        "axial_period": axial,
+        "axial_waves_resolved": p.dt <= axial / 8,
+        "time": time_err,
+        "mesh": mesh_err,
+        "total": total,
+        "dt": p.dt,
+        "accuracy": accuracy,
+        "met": met,
+        "method": "step doubling in dt (Newmark, order 2; Richardson |v(dt) - v(dt/2)|/3) "
+        "and Richardson in the nodes (order 2 in ell) on a mesh of half as many edges",
+    }
+    return dataclasses.replace(res, errors=errors)
+
+
+def _run_once(arch: ArchSpec, protocol: Protocol, record_every: int) -> RodResult:
     p = protocol
     ts = p.t_star
     t_max = p.t_max
@@ -132,7 +286,13 @@ def run(arch: ArchSpec, protocol: Protocol, *, record_every: int = 1) -> RodResu
         w_osc = antisymmetric_period(arch, p.mu0, ts)
     w_end = min(t_p + w_osc, t_snap)
     theta_osc = half_peak_to_peak(t, r["theta"], t_p, w_end) if w_end > t_p else 0.0
-    amplification = th_max / theta_osc if theta_osc > 1e-12 else None
+    amplification, note = None, ""
+    if t_p == 0.0:
+        note = NO_PRECURSOR_NOTE
+    elif theta_osc > 1e-12:
+        amplification = th_max / theta_osc
+    else:
+        note = ROUNDOFF_NOTE
     growth = th_max / arch.delta_alpha if arch.dalpha != 0.0 else None
     for name in ("theta", "h", "e_kin", "e_bend", "e_stretch"):
         if not np.all(np.isfinite(r[name])):  # pragma: no cover - guarded in C++
@@ -171,6 +331,7 @@ def run(arch: ArchSpec, protocol: Protocol, *, record_every: int = 1) -> RodResu
         arch=arch,
         protocol=p,
         stats=stats,
+        amplification_note=note,
     )
 
 

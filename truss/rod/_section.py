@@ -21,6 +21,11 @@ key               meaning                                          default
 ``truss_model``   "linear" or "quartic"                            "linear"
 ``window``        rod θ_max window: "to-snap", "snap", ...         "snap"
 ``t_star``        rod time unit of the rates (L²√(ρA/B)), (0, 1]   0.108
+``time_unit_mode`` calibrated comparison's time unit:              "antisymmetric"
+                  "antisymmetric" or "symmetric" mode period
+``validity_rates`` rates of the calibrated map (per mode period)   [0.1, 0.5]
+``validity_dalphas`` δα̂ of the calibrated map, each in (0, 0.5]    [0.01]
+``validity_gammas`` precursor γ = θ_osc/δα of the map, in [0, 1e3]  [0.0, 1.0]
 ================  ===============================================  ====================
 
 :func:`study` runs the demonstration experiments and the truss-versus-rod check
@@ -62,6 +67,10 @@ DEFAULTS = {
     "truss_model": "linear",
     "window": "snap",
     "t_star": 0.108,
+    "time_unit_mode": "antisymmetric",
+    "validity_rates": [0.1, 0.5],
+    "validity_dalphas": [0.01],
+    "validity_gammas": [0.0, 1.0],
 }
 
 _RANGES = {
@@ -79,10 +88,14 @@ _LISTS = {
     "forces": (0.0, 1e3, True, False),
     "dalpha_growth": (-0.5, 0.5, False, False),
     "demo_rates": (0.0, 10.0, True, False),
+    "validity_rates": (0.0, 10.0, True, False),
+    "validity_dalphas": (0.0, 0.5, True, False),
+    "validity_gammas": (0.0, 1e3, False, False),
 }
 _CHOICES = {
     "truss_model": ("linear", "quartic"),
     "window": ("to-snap", "snap", "through-snap"),
+    "time_unit_mode": ("antisymmetric", "symmetric"),
 }
 
 
@@ -139,8 +152,26 @@ class RodStudy:
     check : dict
         The JSON-able result of :func:`truss.rod.check` (its keys ``statics``, ``mapping``,
         ``truss_available``, ``amplification_vs_rate``, ``growth_vs_rate``,
-        ``theta_max_vs_theta_osc``, ``summary``, ...).
+        ``theta_max_vs_theta_osc``, ``calibration``, ``validity``, ``time_unit_effect``,
+        ``summary``, ...).
     """
+
+    def __repr__(self) -> str:
+        c = self.check
+        cal = c.get("calibration", {})
+        grades = c.get("validity_grades", [])
+        ok = sum(g["10%"] for g in grades)
+        n = sum(g["10%"] + g["30%"] + g["fail"] for g in grades)
+        return (
+            f"RodStudy(alpha={self.arch.alpha:g} rad, n_nodes={self.arch.n_nodes}, "
+            f"{len(self.demos)} demonstration runs)\n"
+            f"  rod mu_c = {c['statics']['rod']['mu_c']:.5g}, "
+            f"mu* = {c['statics']['rod']['mu_star']:.5g}\n"
+            f"  calibrated truss: beta = {cal.get('beta', float('nan')):.5g}, "
+            f"L0C = {cal.get('l0c', float('nan')):.5g}, time unit: "
+            f"{cal.get('time_unit_mode', '-')} mode\n"
+            f"  validity map: {ok} of {n} rows within 10 %"
+        )
 
     arch: ArchSpec
     demos: tuple
@@ -178,5 +209,9 @@ def study(config: dict, model: dict | None = None) -> RodStudy:
         model=config["truss_model"],
         t_star=config["t_star"],
         window=config["window"],
+        time_unit_mode=config["time_unit_mode"],
+        validity_rates=config["validity_rates"],
+        validity_dalphas=config["validity_dalphas"],
+        validity_gammas=config["validity_gammas"],
     )
     return RodStudy(arch=arch, demos=demos, check=out)

@@ -1,10 +1,17 @@
 """Declarative scenes: one TOML file configures one scenario of the main job.
 
-A scene has a ``[scene]`` table (``name``, ``description``), a ``[model]`` table with the truss
-parameters shared by every part, and one table per part of the report (``[dynamics]``,
-``[asymptotics]``, ``[rod]``), each with an optional ``enabled = true|false``. Every key is
-checked: an unknown key, a wrong type or a value out of range is a
-:class:`~truss.ParameterError` naming ``section.key`` and the allowed range.
+A scene has a ``[scene]`` table (``name``, ``description``, and optionally ``accuracy``, a
+relative accuracy target for every quantity, and ``verify = true|false``), a ``[model]`` table
+with the truss parameters shared by every part (``beta``, ``l0c``, ``t_osc`` and optionally
+the clamp angle ``alpha`` in radians), an optional ``[accuracy]`` table of per-quantity targets
+(keys of :data:`truss.engine.QUANTITIES`), and one table per part of the report
+(``[statics]``, ``[dynamics]``, ``[asymptotics]``, ``[rod]``), each with an optional
+``enabled = true|false``. Every key is checked: an unknown key, a wrong type or a value out of
+range is a :class:`~truss.ParameterError` naming ``section.key`` and the allowed range.
+
+With an accuracy target, the engine (:mod:`truss.engine`) picks for each quantity the lowest
+model rung and the cheapest method and tolerance whose measured error model meets it, at the
+scene's α; ``summary.json`` lists every choice.
 
 The shipped default scene is ``default`` (``truss/scenes/default.toml``).
 """
@@ -17,10 +24,12 @@ import re
 import tomllib
 from dataclasses import dataclass, field
 
+from ..engine import Targets, targets_from_scene
 from ..validation import (
     T_OSC_RANGE,
     ParameterError,
     as_beta,
+    as_in_range,
     as_l0c,
     as_positive_in_range,
     check_scene_types,
@@ -34,6 +43,7 @@ _HERE = pathlib.Path(__file__).resolve().parent
 #: prefix)`` checks the table and fills the defaults, its ``study(config, model)`` computes the
 #: section and returns data, which :func:`truss.report.write_section` renders.
 SECTION_PROVIDERS: dict[str, str] = {
+    "statics": "truss.statics",
     "dynamics": "truss.dynamics",
     "asymptotics": "asymptotics",
     "rod": "truss.rod",
@@ -61,7 +71,11 @@ class Scene:
         ``beta`` (bending-to-stretching ratio β, dimensionless), ``l0c`` (L0C, dimensionless),
         ``t_osc`` (the time unit of the paper's rates, in natural time units α√(k/m)·t).
     sections : dict
-        Validated tables of the enabled report sections, in report order.
+        The (checked) tables of the enabled report sections as written, in report order.
+    accuracy : truss.engine.Targets
+        ``[scene] accuracy`` (relative target), ``[scene] verify``, the per-quantity
+        ``[accuracy]`` table and ``[model] alpha``: what the engine (:mod:`truss.engine`)
+        chooses each quantity's model rung, method and tolerance for.
     """
 
     name: str
@@ -69,6 +83,7 @@ class Scene:
     source: pathlib.Path | None
     model: dict
     sections: dict = field(default_factory=dict)
+    accuracy: Targets = field(default_factory=Targets)
 
 
 def shipped_scenes() -> dict[str, pathlib.Path]:
@@ -87,7 +102,11 @@ def _check_keys(table: dict, allowed, prefix: str) -> None:
 def _validate_model(table) -> dict:
     if not isinstance(table, dict):
         raise ParameterError("model must be a table")
-    _check_keys(table, MODEL_DEFAULTS, "model")
+    table = dict(table)
+    _check_keys(table, {*MODEL_DEFAULTS, "alpha"}, "model")
+    alpha = table.pop("alpha", None)
+    if alpha is not None:
+        alpha = as_in_range("model.alpha (radians)", alpha, 0.0, 1.0, lo_open=True, hi_open=True)
     check_scene_types(table, MODEL_DEFAULTS, "model")
     model = dict(MODEL_DEFAULTS)
     checks = {
@@ -97,6 +116,7 @@ def _validate_model(table) -> dict:
     }
     for key, value in table.items():
         model[key] = checks[key](f"model.{key}", value)
+    model["alpha"] = alpha
     return model
 
 
@@ -136,11 +156,11 @@ def load_scene(source: str | pathlib.Path = "default") -> Scene:
 
 
 def _validate(data: dict, path: pathlib.Path | None) -> Scene:
-    _check_keys(data, {"scene", "model", *SECTION_PROVIDERS}, "scene file")
+    _check_keys(data, {"scene", "model", "accuracy", *SECTION_PROVIDERS}, "scene file")
     head = data.get("scene", {})
     if not isinstance(head, dict):
         raise ParameterError("scene must be a table")
-    _check_keys(head, {"name", "description"}, "scene")
+    _check_keys(head, {"name", "description", "accuracy", "verify"}, "scene")
     name = head.get("name", path.stem if path else "scene")
     if not isinstance(name, str) or not _NAME_RE.match(name):
         raise ParameterError(
@@ -150,6 +170,7 @@ def _validate(data: dict, path: pathlib.Path | None) -> Scene:
     if not isinstance(description, str):
         raise ParameterError(f"scene.description must be a string (got {description!r})")
     model = _validate_model(data.get("model", {}))
+    accuracy = targets_from_scene(head, data.get("accuracy"), model["alpha"])
     sections = {}
     for key, module_name in SECTION_PROVIDERS.items():
         table = data.get(key, {})
@@ -161,7 +182,14 @@ def _validate(data: dict, path: pathlib.Path | None) -> Scene:
             raise ParameterError(f"{key}.enabled must be true or false (got {enabled!r})")
         module = importlib.import_module(module_name)
         # a disabled section is checked too (unknown keys, types, ranges), but not run
-        checked = module.validate_scene_section(table, key)
-        if enabled:
-            sections[key] = checked
-    return Scene(name=name, description=description, source=path, model=model, sections=sections)
+        module.validate_scene_section(table, key)
+        if enabled:  # the table as written: run_section validates it again, into the defaults
+            sections[key] = table
+    return Scene(
+        name=name,
+        description=description,
+        source=path,
+        model=model,
+        sections=sections,
+        accuracy=accuracy,
+    )

@@ -10,10 +10,12 @@ natural time units and in units of ``t_osc`` (the paper's time ``t̃ = t̂ / t_o
 
 from ._api import (
     CriticalPoints,
+    ExactCriticalPoints,
     branch,
     calibrate,
     critical_points,
     equilibrium,
+    exact_critical_points,
     from_reduced,
     imperfect_fold,
     natural_period,
@@ -30,24 +32,29 @@ from ._closed_form import (
 from ._continuation import Branch, SpecialPoint, continue_branch
 from ._equilibrium import Equilibrium, Mode, accel, accel_jacobian, newton_equilibrium
 from ._models import MODELS, REDUCED_MODELS, coefficients, is_reduced, load, param_vector
+from ._section import StaticsStudy, critical_points_outcome, study, validate_scene_section
 
 __all__ = [
     "MODELS",
     "REDUCED_MODELS",
     "Branch",
     "CriticalPoints",
+    "ExactCriticalPoints",
     "Equilibrium",
     "Mode",
     "NoAsymmetricInstability",
     "SpecialPoint",
+    "StaticsStudy",
     "accel",
     "accel_jacobian",
     "branch",
     "calibrate",
     "coefficients",
     "continue_branch",
+    "critical_points_outcome",
     "critical_points",
     "equilibrium",
+    "exact_critical_points",
     "fold_closed_form",
     "from_reduced",
     "imperfect_fold",
@@ -59,6 +66,8 @@ __all__ = [
     "oscillation_periods",
     "param_vector",
     "pitchfork_closed_form",
+    "study",
     "symmetric_equilibria",
+    "validate_scene_section",
     "to_reduced",
 ]

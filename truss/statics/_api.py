@@ -479,3 +479,50 @@ def calibrate(
         raise RuntimeError(f"calibration did not converge: {msg}")
     b, lc = np.exp(x)
     return float(b), float(lc)
+
+
+@dataclass(frozen=True)
+class ExactCriticalPoints:
+    """Critical points of the perfect *exact* truss at a finite clamp angle.
+
+    Attributes
+    ----------
+    alpha : float
+        Clamp angle (radians).
+    mu_c : float
+        The asymmetric branch point of the inverted branch (dimensionless).
+    mu_star : float
+        The fold of the symmetric branch.
+    t_osc : float
+        Period of the symmetric mode of the natural state at μ = 1/4 (natural time units).
+    tolerance : float
+        Relative accuracy of the located points (the continuation's corrector tolerance).
+    """
+
+    alpha: float
+    mu_c: float
+    mu_star: float
+    t_osc: float
+    tolerance: float
+
+
+def exact_critical_points(
+    alpha: float, *, beta: float = BETA, l0c: float = L0C
+) -> ExactCriticalPoints:
+    """μ_c, μ* and t_osc of the exact truss at clamp angle ``alpha`` (radians), by
+    continuation of the inverted branch (located branch point and fold) and the small
+    oscillations of the natural state; the reduced closed forms are their α → 0 limit."""
+    alpha = as_in_range("alpha (radians)", alpha, 0.0, 1.0, lo_open=True, hi_open=True)
+    beta, l0c = _truss(beta, l0c)
+    b = branch(0.35, model="exact", alpha=alpha, mu_min=0.2, beta=beta, l0c=l0c)
+    found = {s.kind: s.mu for s in b.special}
+    if "branch-point" not in found or "fold" not in found:
+        raise RuntimeError(
+            f"the exact truss at alpha = {alpha:g} has no branch point and fold between "
+            f"mu = 0.2 and 0.65 (found {sorted(found)})"
+        )
+    rows = oscillation_periods(0.25, model="exact", alpha=alpha, beta=beta, l0c=l0c)
+    t_osc = next(
+        r["period_natural"] for r in rows if r["state"] == "natural" and r["mode"] == "symmetric"
+    )
+    return ExactCriticalPoints(alpha, found["branch-point"], found["fold"], t_osc, 1e-10)

@@ -1,27 +1,49 @@
-"""Parameter sweeps of the truss unloading experiments.
+"""Parameter sweeps of the truss and rod unloading experiments, at any scale.
 
 Grids over the unloading rate, the imperfection ``δα̂``, the precursor amplitude (``γ`` or
-``ψ_A⁰``) and its phase, run on the local cores (compiled C++ threads, or a process pool for the
-SciPy reference path), returned as labelled :class:`xarray.Dataset` objects with units in their
-``attrs`` and saved to NetCDF (h5netcdf engine, atomic writes).
+``ψ_A⁰`` for the truss, the pulse force for the rod) and its phase. A sweep is one
+:class:`SweepDefinition` (model, template, axes; hashed canonically), computed block by block
+(:func:`run_sweep`) on an executor — local threads or processes (default), or a Dask cluster
+(:func:`as_executor`: ``"local:N"``, ``"tcp://HOST:PORT"``) — into a resumable zarr store
+(``out=``; :func:`open_sweep`, :func:`export_netcdf`) or in memory. :func:`sweep` and
+:func:`rod_sweep` return labelled :class:`xarray.Dataset` objects with units in their
+``attrs``.
 
 Rates are per ``time_unit``: ``"t_osc"`` (default, the paper's ``t̃ = t̂/t_osc``) or
-``"natural"`` (``t̂ = α √(k/m) t``); phases are in radians.
+``"natural"`` (``t̂ = α √(k/m) t``) for the truss, per t* for the rod; phases are in radians.
+Dask is imported only when a Dask executor is asked for.
 """
 
+from ._definition import RodTemplate, SweepDefinition
+from ._engine import SweepRun, run_sweep
 from ._envelope import growth_surface, phase_envelope
+from ._executors import DaskExecutor, LocalExecutor, as_executor
 from ._grid import parse_grid, phase_grid
-from ._io import load_netcdf, save_netcdf
-from ._run import METHODS, SWEEP_DEFAULTS, sweep
+from ._io import export_netcdf, load_netcdf, save_netcdf
+from ._run import METHODS, SWEEP_DEFAULTS, rod_definition, rod_sweep, sweep, truss_definition
+from ._store import SweepStore, open_sweep
 
 __all__ = [
     "METHODS",
     "SWEEP_DEFAULTS",
+    "DaskExecutor",
+    "LocalExecutor",
+    "RodTemplate",
+    "SweepDefinition",
+    "SweepRun",
+    "SweepStore",
+    "as_executor",
+    "export_netcdf",
     "growth_surface",
     "load_netcdf",
+    "open_sweep",
     "parse_grid",
     "phase_envelope",
     "phase_grid",
+    "rod_definition",
+    "rod_sweep",
+    "run_sweep",
     "save_netcdf",
     "sweep",
+    "truss_definition",
 ]

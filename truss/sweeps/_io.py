@@ -9,7 +9,7 @@ import tempfile
 
 from ..processes import pid_alive
 
-__all__ = ["save_netcdf", "load_netcdf"]
+__all__ = ["save_netcdf", "load_netcdf", "export_netcdf"]
 
 
 def _remove_stale_temporaries(path: pathlib.Path) -> None:
@@ -68,3 +68,25 @@ def load_netcdf(path):
     import xarray as xr
 
     return xr.load_dataset(pathlib.Path(path), engine="h5netcdf")
+
+
+def export_netcdf(store, path) -> pathlib.Path:
+    """Write a sweep store (a path of a zarr store written by :func:`truss.sweeps.run_sweep`,
+    or a dataset) to the NetCDF file ``path`` atomically (see :func:`save_netcdf`); the
+    ``error_message`` strings become variable-length strings, nested attributes JSON text."""
+    import json
+
+    from ._store import open_sweep
+
+    ds = store if hasattr(store, "data_vars") else open_sweep(store)
+    ds = ds.copy()
+    if "error_message" in ds:
+        ds["error_message"] = ds["error_message"].astype(object)
+    for key, value in list(ds.attrs.items()):
+        if isinstance(value, dict | list) and not all(
+            isinstance(v, int | float) for v in (value if isinstance(value, list) else [None])
+        ):
+            ds.attrs[key] = json.dumps(value)
+    for var in ds.variables.values():
+        var.encoding = {}
+    return save_netcdf(ds, path)

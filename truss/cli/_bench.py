@@ -1,0 +1,70 @@
+"""``vmtruss bench``: work-precision (time per run against error) of every computational path."""
+
+from __future__ import annotations
+
+import pathlib
+import sys
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "bench",
+        help="measure time per run against error for every path (work-precision)",
+        description="Measure work-precision for every computational path: SciPy's RK45, "
+        "DOP853, LSODA and Radau on the generated right-hand side, the compiled core, the "
+        "asymptotic closed forms against precision and against the ODE, and the rod solver "
+        "over nodes and time step; each against a converged reference, medians over repeats, "
+        "side by side in one run. Prints a table (or --json rows) and can write log-log plots.",
+    )
+    p.add_argument("--quick", action="store_true", help="a reduced set (a few minutes)")
+    p.add_argument(
+        "--paths",
+        default=None,
+        help="comma-separated paths to measure (default: all): "
+        "compiled-DOP853, scipy-RK45, scipy-DOP853, scipy-LSODA, scipy-Radau, "
+        "asymptotic-closed-form, asymptotic-ode, rod",
+    )
+    p.add_argument("--json", action="store_true", help="print {'rows': [...]} as JSON")
+    p.add_argument(
+        "--plot", type=pathlib.Path, default=None, help="write the log-log plot to this PNG file"
+    )
+    p.set_defaults(func=_main)
+
+
+def _main(args) -> int:
+    from ..engine import measure_work_precision
+    from ..engine._data import provenance
+
+    paths = None if args.paths is None else [s.strip() for s in args.paths.split(",") if s]
+    if args.plot is not None and not args.plot.parent.is_dir():
+        from ._args import UserError
+
+        raise UserError(f"--plot: the folder {args.plot.parent} does not exist")
+
+    def progress(row):
+        if not args.json:
+            print(
+                f"  {row.path:24s} {row.model:12s} tol={row.tolerance:8.1e}  "
+                f"error={row.error:8.1e}  {row.seconds:9.2e} s",
+                file=sys.stderr,
+                flush=True,
+            )
+
+    rows = measure_work_precision(quick=args.quick, paths=paths, progress=progress)
+    if args.plot is not None:
+        from ..report.bench import work_precision_figure
+
+        work_precision_figure([r.as_dict() for r in rows], args.plot)
+    if args.json:
+        from . import print_json
+
+        print_json({"rows": [r.as_dict() for r in rows], "provenance": provenance()})
+        return 0
+    print(f"{'path':24s} {'model':12s} {'tolerance':>10s} {'error':>10s} {'seconds':>10s}")
+    for r in rows:
+        nodes = f"  ({r.nodes} nodes)" if r.nodes else ""
+        print(
+            f"{r.path:24s} {r.model:12s} {r.tolerance:10.1e} {r.error:10.2e} "
+            f"{r.seconds:10.3e}{nodes}"
+        )
+    return 0

@@ -1,0 +1,65 @@
+"""Writing the engine's measured data file (atomically, with provenance)."""
+
+from __future__ import annotations
+
+import datetime
+import json
+import os
+import pathlib
+import platform
+import tempfile
+
+from ..constants import BETA, L0C
+from ._error_models import DATA_FILE
+from ._model_errors import measure_model_errors
+from ._workprecision import measure
+
+__all__ = ["provenance", "write_error_models"]
+
+
+def provenance() -> dict:
+    """Toolkit version, date and machine of a measurement."""
+    import numpy
+    import scipy
+
+    from .. import __version__
+
+    return {
+        "vmtruss_version": __version__,
+        "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+        "machine": platform.machine(),
+        "processor": platform.processor() or platform.machine(),
+        "cpu_count": os.cpu_count(),
+        "python": platform.python_version(),
+        "numpy": numpy.__version__,
+        "scipy": scipy.__version__,
+    }
+
+
+def write_error_models(*, quick: bool = False, out=None, log=None) -> pathlib.Path:
+    """Measure the error models and the work-precision rows and write them as JSON."""
+
+    def progress(row):
+        if log is not None:
+            print(
+                f"{row.path:24s} {row.model:8s} tol={row.tolerance:8.1e} "
+                f"error={row.error:8.1e} seconds={row.seconds:8.2e}",
+                file=log,
+                flush=True,
+            )
+
+    data = {
+        "generator": "python -m truss.engine refit" + (" --quick" if quick else ""),
+        "provenance": provenance(),
+        "truss": {"beta": BETA, "l0c": L0C},
+        **measure_model_errors(BETA, L0C),
+        "work_precision": [r.as_dict() for r in measure(quick=quick, progress=progress)],
+    }
+    out = pathlib.Path(out) if out else DATA_FILE
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent)
+    with os.fdopen(fd, "w", encoding="utf-8") as fh:
+        json.dump(data, fh, indent=1, allow_nan=False)
+        fh.write("\n")
+    os.replace(tmp, out)
+    return out

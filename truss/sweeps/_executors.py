@@ -1,0 +1,274 @@
+"""Executors of a sweep: where the blocks are computed.
+
+* :class:`LocalExecutor` (the default): embedded, nothing to start. The compiled truss batch
+  runs one block at a time on ``n_workers`` C++ threads; rod blocks run on ``n_workers``
+  Python threads (the rod's time loop releases the GIL); the SciPy reference path runs in a
+  pool of ``n_workers`` processes (which die with the sweep, even after SIGKILL, on Linux).
+* :class:`DaskExecutor`: a Dask ``distributed`` cluster, either one already running
+  (``tcp://HOST:PORT``) or a :class:`distributed.LocalCluster` of ``n_workers`` single-threaded
+  worker processes started for the sweep and closed after it. Dask is imported only here.
+
+Both yield ``(block, result, error)`` as blocks finish, in whatever order; the caller writes
+them. The numbers of a block do not depend on the executor, the order or the worker.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+
+from ..validation import ParameterError
+from ._tasks import run_block
+
+__all__ = ["LocalExecutor", "DaskExecutor", "as_executor", "parse_scheduler", "SCHEDULER_FORMS"]
+
+SCHEDULER_FORMS = "'local' (embedded), 'local:N' (a Dask LocalCluster of N workers, 1..256) or "
+SCHEDULER_FORMS += "'tcp://HOST:PORT' (a running Dask scheduler)"
+#: Seconds to wait for a Dask scheduler before giving up.
+CONNECT_TIMEOUT: float = 5.0
+
+
+def _die_with_parent(parent_pid: int) -> None:
+    """Initializer of the local worker processes: make each worker die with the process that
+    started it, even when that one is killed with SIGKILL (which runs no cleanup and would
+    otherwise leave the workers blocked on their queue forever).
+
+    On Linux the kernel sends the worker SIGKILL when its parent exits
+    (``prctl(PR_SET_PDEATHSIG, SIGKILL)``; strictly, when the parent *thread* that started the
+    worker exits, which is the thread running the sweep, alive as long as the pool). Elsewhere
+    this is a no-op.
+    """
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        import ctypes
+        import signal
+
+        pr_set_pdeathsig = 1  # <linux/prctl.h>
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(pr_set_pdeathsig, int(signal.SIGKILL), 0, 0, 0)
+    except (OSError, AttributeError):  # no libc prctl: keep the default behaviour
+        return
+    if os.getppid() != parent_pid:  # the parent died before prctl took effect
+        os._exit(1)
+
+
+#: Points per block by default: thousands for the compiled truss batch (scheduling overhead
+#: small against the runs), a few for the SciPy reference and the rod (balanced tasks).
+DEFAULT_BLOCK = {"fast": 2048, "reference": 4, "rod": 4}
+#: Smallest default block of the compiled batch (a task of about 10 ms or more).
+MIN_FAST_BLOCK = 256
+#: Blocks of a local compiled sweep by default (the progress bar's steps).
+LOCAL_BLOCKS = 16
+
+
+def _kind(definition) -> str:
+    return "rod" if definition.model == "rod" else definition.template.method
+
+
+class LocalExecutor:
+    """Blocks on this machine.
+
+    Parameters
+    ----------
+    n_workers : int, optional
+        Threads or processes (default ``os.cpu_count()``).
+    """
+
+    name = "local"
+
+    def __init__(self, n_workers: int | None = None):
+        from ..validation import as_int_in_range
+
+        n = (os.cpu_count() or 1) if n_workers is None else n_workers
+        self.n_workers = as_int_in_range("n_workers", n, 1, 1024)
+
+    def describe(self) -> dict:
+        return {"executor": "local", "n_workers": self.n_workers}
+
+    def default_chunk(self, definition) -> int:
+        """Points per block of a new store: for the compiled truss batch (whose blocks run one
+        after the other, each on all ``n_workers`` threads) about :data:`LOCAL_BLOCKS` blocks,
+        so that the progress bar moves, of :data:`MIN_FAST_BLOCK` to 2048 points;
+        :data:`DEFAULT_BLOCK` otherwise."""
+        kind = _kind(definition)
+        if kind != "fast":
+            return DEFAULT_BLOCK[kind]
+        per = -(-definition.n_points // LOCAL_BLOCKS)
+        return max(MIN_FAST_BLOCK, min(DEFAULT_BLOCK["fast"], per))
+
+    def plan(self, definition) -> tuple[str, int, int]:
+        """``(kind, concurrent blocks, threads per block)`` for ``definition``."""
+        if definition.model == "truss" and definition.template.method == "fast":
+            return "serial", 1, self.n_workers
+        if definition.model == "truss":
+            return "processes", self.n_workers, 1
+        return "threads", self.n_workers, 1
+
+    def run(self, definition, blocks, bshape):
+        kind, n_conc, n_threads = self.plan(definition)
+        if kind == "serial" or n_conc == 1 or len(blocks) == 1:
+            for b in blocks:
+                try:
+                    yield b, run_block(definition, b, bshape, n_threads), None
+                except Exception as exc:  # noqa: BLE001 - recorded, the sweep goes on
+                    yield b, None, exc
+            return
+        from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor, as_completed
+
+        if kind == "processes":
+            import multiprocessing as mp
+
+            pool = ProcessPoolExecutor(
+                max_workers=n_conc,
+                mp_context=mp.get_context("spawn"),
+                initializer=_die_with_parent,
+                initargs=(os.getpid(),),
+            )
+        else:
+            pool = ThreadPoolExecutor(max_workers=n_conc)
+        try:
+            futures = {pool.submit(run_block, definition, b, bshape, n_threads): b for b in blocks}
+            for fut in as_completed(futures):
+                exc = fut.exception()
+                yield futures[fut], (None if exc else fut.result()), exc
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+
+    def close(self) -> None:
+        pass
+
+
+class DaskExecutor:
+    """Blocks on a Dask ``distributed`` cluster.
+
+    Parameters
+    ----------
+    address : str, optional
+        ``tcp://HOST:PORT`` of a running scheduler (its workers need the toolkit installed, at
+        the same version); None starts a :class:`distributed.LocalCluster`.
+    n_workers : int
+        Worker processes of the LocalCluster (one thread each).
+    """
+
+    name = "dask"
+
+    def __init__(self, address: str | None = None, n_workers: int = 2, *, name="scheduler"):
+        import distributed
+
+        self.address = address
+        self.n_workers = n_workers
+        self._cluster = None
+        try:
+            if address is None:
+                self._cluster = distributed.LocalCluster(
+                    n_workers=n_workers,
+                    threads_per_worker=1,
+                    processes=True,
+                    host="127.0.0.1",
+                    dashboard_address=None,
+                )
+                self.client = distributed.Client(self._cluster, timeout=f"{CONNECT_TIMEOUT}s")
+            else:
+                self.client = distributed.Client(address, timeout=f"{CONNECT_TIMEOUT}s")
+        except (OSError, TimeoutError) as exc:
+            self.close()
+            raise ParameterError(
+                f"{name} {address!r}: no Dask scheduler answered within {CONNECT_TIMEOUT:g} s "
+                f"({type(exc).__name__}); start one with `dask scheduler` and workers with "
+                f"`dask worker {address}`"
+            ) from None
+
+    def describe(self) -> dict:
+        import dask
+        import distributed
+
+        info = self.client.scheduler_info()
+        workers = info.get("workers", {})
+        return {
+            "executor": "dask",
+            "scheduler": self.address or f"LocalCluster({self.n_workers} workers)",
+            "n_workers": len(workers),
+            "threads": int(sum(w.get("nthreads", 1) for w in workers.values())),
+            "dask": dask.__version__,
+            "distributed": distributed.__version__,
+        }
+
+    def default_chunk(self, definition) -> int:
+        """Points per block of a new store: for the compiled truss batch about four blocks per
+        worker thread (between :data:`MIN_FAST_BLOCK` and 2048 points), so the workers share
+        the grid; :data:`DEFAULT_BLOCK` otherwise."""
+        kind = _kind(definition)
+        if kind != "fast":
+            return DEFAULT_BLOCK[kind]
+        threads = max(1, self.describe()["threads"])
+        per = -(-definition.n_points // (4 * threads))
+        return max(MIN_FAST_BLOCK, min(DEFAULT_BLOCK["fast"], per))
+
+    def run(self, definition, blocks, bshape):
+        import distributed
+
+        futs = [self.client.submit(run_block, definition, b, bshape, 1, pure=False) for b in blocks]
+        where = {f.key: b for f, b in zip(futs, blocks, strict=True)}
+        done = distributed.as_completed(futs)
+        del futs  # each result is released once written
+        try:
+            for fut in done:
+                b = where[fut.key]
+                try:
+                    yield b, fut.result(), None
+                except Exception as exc:  # noqa: BLE001 - recorded, the sweep goes on
+                    yield b, None, exc
+                fut.release()
+        finally:
+            for fut in list(done.futures):
+                fut.cancel()
+
+    def close(self) -> None:
+        client = getattr(self, "client", None)
+        if client is not None:
+            client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+            self._cluster = None
+
+
+def parse_scheduler(spec, *, name: str = "scheduler") -> tuple[str, object]:
+    """``("local", None)``, ``("local-cluster", N)`` or ``("tcp", address)`` of a scheduler
+    text, without starting anything.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``name`` and the accepted forms.
+    """
+    text = "local" if spec is None else str(spec).strip()
+    if text == "local":
+        return "local", None
+    m = re.fullmatch(r"local:(\d+)", text)
+    if m:
+        n = int(m.group(1))
+        if not 1 <= n <= 256:
+            raise ParameterError(f"{name} must be {SCHEDULER_FORMS} (got {text!r}: N out of range)")
+        return "local-cluster", n
+    m = re.fullmatch(r"tcp://([A-Za-z0-9.\-_]+|\[[0-9A-Fa-f:]+\]):(\d{1,5})", text)
+    if m and 0 < int(m.group(2)) < 65536:
+        return "tcp", text
+    raise ParameterError(f"{name} must be {SCHEDULER_FORMS} (got {text!r})")
+
+
+def as_executor(spec=None, *, n_workers: int | None = None, name: str = "scheduler"):
+    """The executor named by ``spec``: an executor object (returned as is), None or
+    ``"local"`` (:class:`LocalExecutor` with ``n_workers``), ``"local:N"`` (a Dask
+    LocalCluster of N workers) or ``"tcp://HOST:PORT"`` (see :func:`parse_scheduler`).
+    """
+    if isinstance(spec, LocalExecutor | DaskExecutor):
+        return spec
+    kind, arg = parse_scheduler(spec, name=name)
+    if kind == "local":
+        return LocalExecutor(n_workers)
+    if kind == "local-cluster":
+        return DaskExecutor(None, arg, name=name)
+    return DaskExecutor(arg, name=name)
