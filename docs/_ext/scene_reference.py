@@ -58,10 +58,26 @@ def _rule(section: str, key: str, default) -> str:
 
 
 def _sections():
+    from truss.engine import QUANTITIES
     from truss.scenes import MODEL_DEFAULTS, SECTION_PROVIDERS
 
-    yield "scene", {"name": "(the file name)", "description": ""}, "The scene's identity."
-    yield "model", dict(MODEL_DEFAULTS), "The truss shared by every section."
+    yield (
+        "scene",
+        {"name": "(the file name)", "description": "", "accuracy": None, "verify": False},
+        "The scene's identity, and its relative accuracy target (none: the scene's settings "
+        "are used as given; see the model ladder page).",
+    )
+    yield (
+        "model",
+        {**MODEL_DEFAULTS, "alpha": None},
+        "The truss shared by every section; ``alpha`` is the clamp angle in radians (none: the "
+        "α → 0 limit).",
+    )
+    yield (
+        "accuracy",
+        dict.fromkeys(QUANTITIES),
+        "Per-quantity relative targets, overriding ``[scene] accuracy``.",
+    )
     for name, module_name in SECTION_PROVIDERS.items():
         module = importlib.import_module(module_name)
         defaults = module.validate_scene_section({}, name)
@@ -83,12 +99,18 @@ class SceneReference(SphinxDirective):
             lines += [".. list-table::", "   :header-rows: 1", "   :widths: 18 22 60", ""]
             lines += ["   * - key", "     - default", "     - allowed (the check's own words)"]
             for key, default in defaults.items():
-                rule = "a string" if section == "scene" else _rule(section, key, default)
+                if key.startswith("_"):  # internal: what the section derived, not a key
+                    continue
+                rule = _rule(section, key, default)
+                if section == "scene" and key == "description":
+                    rule = "a string"
                 if section == "scene" and key == "name":
                     rule = _rule("scene", "name", "?")
                 lines += [
                     f"   * - ``{key}``",
-                    f"     - ``{_toml(default)}``" if default != "" else "     - (empty)",
+                    "     - (none)"
+                    if default is None
+                    else (f"     - ``{_toml(default)}``" if default != "" else "     - (empty)"),
                     f"     - {_escape(rule)}",
                 ]
             lines.append("")

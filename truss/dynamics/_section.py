@@ -137,7 +137,7 @@ def validate_scene_section(table: dict, prefix: str = "dynamics") -> dict:
         [as_choice(f"{p}.quantities[{i}]", q, SECTION_QUANTITIES) for i, q in enumerate(wanted)],
     )
     # what the scene fixed; the rest the engine chooses (truss.engine)
-    out["fixed"] = {
+    out["_fixed"] = {
         "model": table.get("model_level"),
         "method": None if table.get("method", "auto") == "auto" else table["method"],
         "rtol": table.get("rtol"),
@@ -257,7 +257,7 @@ def study(config: dict, model: dict, accuracy=None) -> DynamicsStudy:
 
     accuracy = accuracy or Targets(alpha=model.get("alpha"))
     truss = {k: float(model[k]) for k in ("beta", "l0c", "t_osc")}
-    fixed = config["fixed"]
+    fixed = config["_fixed"]
     choices = []
     wanted = config["quantities"]
     if "critical_points" in wanted:
