@@ -115,7 +115,17 @@ def _include_read(app, relative_path, parent_docname, content):
     content[0] = escape_text(content[0])
 
 
+def _drop_timing_pages(app, exception):
+    """Remove sphinx-gallery's computation-time pages from the built site: they are orphans
+    (no page links to them) and load jQuery and DataTables from a CDN, which an offline site
+    must not (sphinx-gallery writes them whatever ``write_computation_times`` says)."""
+    if exception is None and app.builder.format == "html":
+        for page in pathlib.Path(app.outdir).rglob("sg_execution_times.html"):
+            page.unlink()
+
+
 def setup(app):
+    app.connect("build-finished", _drop_timing_pages)
     app.connect("autodoc-process-docstring", _escape_docstring, priority=400)  # before napoleon
     app.connect("source-read", _escape_source)
     app.connect("include-read", _include_read)
