@@ -151,8 +151,6 @@ def _truss_rows(models, tolerances, scipy_tolerances, repeats, progress) -> list
 
 
 def _asymptotic_rows(digit_list, ode_tolerances, repeats, progress) -> list[Row]:
-    import mpmath as mp
-
     from asymptotics import CriticalSolution, solve_dop853
 
     c, tau_i, n_grid = 0.3855, 4.0, 100
@@ -170,8 +168,6 @@ def _asymptotic_rows(digit_list, ode_tolerances, repeats, progress) -> list[Row]
         )
         progress(rows[-1])
     y0, dy0 = float(ref_sol.y0), float(ref_sol.dy0)
-    with mp.workdps(30):
-        pass
     for rtol in ode_tolerances:
 
         def run(rtol=rtol):
