@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from truss.dynamics import CRITICAL_RATE_METHOD, PROTOCOLS
+from truss.dynamics import PROTOCOLS, critical_rate_answer
 from truss.validation import (
     ParameterError,
     as_choice,
@@ -222,24 +222,13 @@ def study(config: dict, model: dict, accuracy=None) -> AsymptoticsStudy:
     choices = []
     cr = None
     if config["c_source"] == "truss":
-
-        def compute_rate(att, sub):
-            found = _critical_rate(config, truss, att.rtol)
-            return Outcome(
-                values=np.array([found.rate]),
-                integration_error=np.array([found.rate_error]),
-                payload=found,
-            )
-
-        req = accuracy.request(
-            "critical_rate",
-            paths=("scipy-DOP853",),
-            method_label=CRITICAL_RATE_METHOD,
+        cr, ch = critical_rate_answer(
+            accuracy,
+            mu0=config["mu0"],
+            protocol=config["protocol"],
+            truss=truss,
             default_rtol=1e-12,
-            rtol_max=1e-6,
         )
-        outcome, ch = answer(req, compute_rate)
-        cr = outcome.payload
         choices.append(ch)
     eq = CriticalEquation.paper() if cr is None else CriticalEquation.from_critical_rate(cr)
     c, digits, tau_end = eq.c, config["digits"], config["tau_end"]
@@ -276,19 +265,6 @@ def study(config: dict, model: dict, accuracy=None) -> AsymptoticsStudy:
         gamma_scan=GammaScan(gamma=gam, maxima=mg, slope=slope, truss=growth),
         local=_local(cr, config, truss) if compare else None,
         choices=tuple(choices),
-    )
-
-
-def _critical_rate(config: dict, truss: dict, rtol: float = 1e-12):
-    from truss.dynamics import critical_rate
-
-    return critical_rate(
-        **truss,
-        protocol=config["protocol"],
-        mu0=config["mu0"],
-        rtol=rtol,
-        atol=1e-2 * rtol,
-        xtol=max(1e-12, 0.1 * rtol),
     )
 
 

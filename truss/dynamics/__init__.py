@@ -23,7 +23,7 @@ from ._critical import (
 from ._experiment import INTEGRATORS, METHODS, TIME_UNITS, Experiment, as_experiment
 from ._fast import FAST_MODELS, available_models, integrate_fast, integrate_fast_batch, run_fast
 from ._protocols import PROTOCOLS, WINDOWS, mu_of_t, mudot_of_t
-from ._section import DynamicsStudy, study, validate_scene_section
+from ._section import DynamicsStudy, critical_rate_answer, study, validate_scene_section
 from ._simulate import PhaseEnvelope, SimulationResult, initial_state, phase_envelope, simulate
 
 __all__ = [
@@ -43,6 +43,7 @@ __all__ = [
     "as_experiment",
     "available_models",
     "critical_rate",
+    "critical_rate_answer",
     "initial_state",
     "integrate_fast",
     "integrate_fast_batch",

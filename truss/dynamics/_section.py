@@ -52,6 +52,7 @@ __all__ = [
     "AmplificationCurve",
     "CriticalScan",
     "DynamicsStudy",
+    "critical_rate_answer",
     "study",
     "validate_scene_section",
 ]
@@ -273,17 +274,16 @@ def study(config: dict, model: dict, accuracy=None) -> DynamicsStudy:
     branches = tuple((da, _inverted_branch(da, truss)) for da in [0.0, *config["dalpha"]])
     critical, scans = {}, ()
     if "critical_rate" in wanted:
-        req = accuracy.request(
-            "critical_rate",
-            paths=("scipy-DOP853",),
-            method_label=CRITICAL_RATE_METHOD,
+        adiabatic, ch = critical_rate_answer(
+            accuracy,
+            mu0=config["mu0"],
+            protocol="adiabatic",
+            truss=truss,
             default_rtol=_TOL_AT_MU0["rtol"],
-            rtol_max=1e-6,
         )
-        crit_outcome, ch = answer(req, lambda att, sub: _critical_outcome(att, config, truss))
         choices.append(ch)
         critical = {
-            p: crit_outcome.payload
+            p: adiabatic
             if p == "adiabatic"
             else critical_rate(mu0=config["mu0"], protocol=p, **truss, **_TOL_AT_MU0)
             for p in PROTOCOLS
@@ -318,23 +318,52 @@ def study(config: dict, model: dict, accuracy=None) -> DynamicsStudy:
     )
 
 
-def _critical_outcome(attempt, config, truss):
-    """The engine's ``compute`` of the adiabatic critical rate at the section's μ0."""
-    from ..engine import Outcome
+def critical_rate_answer(accuracy, *, mu0: float, protocol: str, truss: dict, default_rtol: float):
+    """The critical rate from ``mu0`` under ``protocol`` through the engine.
 
-    rtol = attempt.rtol
-    cr = critical_rate(
-        mu0=config["mu0"],
-        protocol="adiabatic",
-        model=attempt.model,
-        **truss,
-        rtol=rtol,
-        atol=1e-2 * rtol,
-        xtol=max(1e-12, 0.1 * rtol),
+    Parameters
+    ----------
+    accuracy : truss.engine.Targets
+        The scene's targets (the ``critical_rate`` one sets the tolerance).
+    mu0 : float
+        The start (dimensionless end-shortening).
+    protocol : str
+        The start protocol.
+    truss : dict
+        ``beta``, ``l0c``, ``t_osc``.
+    default_rtol : float
+        The tolerance without a target.
+
+    Returns
+    -------
+    (CriticalRate, truss.engine.Choice)
+    """
+    from ..engine import Outcome, answer
+
+    def compute(attempt, subset):
+        rtol = attempt.rtol
+        cr = critical_rate(
+            mu0=mu0,
+            protocol=protocol,
+            model=attempt.model,
+            **truss,
+            rtol=rtol,
+            atol=1e-2 * rtol,
+            xtol=max(1e-12, 0.1 * rtol),
+        )
+        return Outcome(
+            values=np.array([cr.rate]), integration_error=np.array([cr.rate_error]), payload=cr
+        )
+
+    req = accuracy.request(
+        "critical_rate",
+        paths=("scipy-DOP853",),
+        method_label=CRITICAL_RATE_METHOD,
+        default_rtol=default_rtol,
+        rtol_max=1e-6,
     )
-    return Outcome(
-        values=np.array([cr.rate]), integration_error=np.array([cr.rate_error]), payload=cr
-    )
+    outcome, choice = answer(req, compute)
+    return outcome.payload, choice
 
 
 def _curves_outcome(attempt, subset, rates, config, truss):
