@@ -11,12 +11,12 @@ phase-optimal maximum of ψ̃ = φ_δα̂ + γ φ_osc, and compares with the tru
 units of t_osc (see :class:`CriticalEquation`).
 """
 
+from ._compare import compare_trajectory, growth_vs_gamma, quadratic_f_error
 from ._constants import PAPER_VALUES, PaperValues
 from ._maxima import Extremum, envelope, phase_optimal_max, temporal_max
 from ._ode import solve_dop853, solve_mpmath
 from ._precision import MIN_DIGITS, cancellation_digits, confirm, working_dps
 from ._scaling import CriticalEquation
-from ._section import AsymptoticsStudy, study, validate_scene_section
 from ._series import slow_series, slow_series_coefficients
 from ._solution import (
     BASES,
@@ -29,7 +29,6 @@ from ._solution import (
 from ._study import max_psi_vs_gamma, maxima_vs_tau_i
 
 __all__ = [
-    "AsymptoticsStudy",
     "BASES",
     "CONVENTIONS",
     "CriticalEquation",
@@ -39,20 +38,21 @@ __all__ = [
     "PAPER_VALUES",
     "PaperValues",
     "cancellation_digits",
+    "compare_trajectory",
     "confirm",
     "envelope",
+    "growth_vs_gamma",
     "initial_data",
     "max_psi_vs_gamma",
     "maxima_vs_tau_i",
     "osc_coefficients",
     "paper_osc_coefficients",
     "phase_optimal_max",
+    "quadratic_f_error",
     "slow_series",
     "slow_series_coefficients",
     "solve_dop853",
     "solve_mpmath",
-    "study",
     "temporal_max",
-    "validate_scene_section",
     "working_dps",
 ]

@@ -2,7 +2,7 @@
 
     python benchmarks/bench_workprecision.py [--quick] [--json] [--plot wp.png]
 
-The same measurement as ``vmtruss bench`` (:func:`truss.engine.measure_work_precision`).
+The same measurement as ``vmtruss bench`` (:func:`truss.measurement.measure_work_precision`).
 """
 
 import sys

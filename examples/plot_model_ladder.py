@@ -6,7 +6,7 @@ The engine (:mod:`truss.engine`) picks, for each quantity a scene asks for, the 
 of the ladder ``closed-form → linear → quartic → exact → rod`` whose *measured* error model
 meets the accuracy target. This example draws the data those choices rest on, read from the file
 shipped with the package (``truss/engine/data/error_models.json``, rewritten by
-``python -m truss.engine refit``):
+``python -m truss.measurement refit``):
 
 * the reduction error of the reduced models against the exact truss, against the clamp angle α,
   with its fitted law ``C α^q`` (q = 2 is the order of the small-α expansion);

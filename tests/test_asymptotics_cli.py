@@ -93,8 +93,9 @@ def test_cli_bad_input_one_line(capsys, args, word):
 
 
 def test_validate_scene_section():
-    from asymptotics import validate_scene_section
+    from truss.sections import SECTIONS
 
+    validate_scene_section = SECTIONS["asymptotics"].validate
     out = validate_scene_section({}, "asymptotics")
     assert out["convention"] == "consistent" and out["c_source"] == "truss"
     with pytest.raises(ParameterError, match="asymptotics.bogus"):
@@ -108,10 +109,12 @@ def test_validate_scene_section():
 
 
 def test_study_and_its_report_section(tmp_path):
-    from asymptotics import study, validate_scene_section
     from truss.report import write_section
+    from truss.sections import SECTIONS, Context
 
-    cfg = validate_scene_section(
+    section = SECTIONS["asymptotics"]
+
+    cfg = section.validate(
         {
             "c_source": "paper",
             "compare_truss": False,
@@ -122,7 +125,7 @@ def test_study_and_its_report_section(tmp_path):
         },
         "asymptotics",
     )
-    result = study(cfg, {"beta": 0.11, "l0c": 0.655, "t_osc": 9.477})
+    result = section.study(cfg, Context.of({"beta": 0.11, "l0c": 0.655, "t_osc": 9.477}))
     summary = write_section("asymptotics", result, tmp_path)
     json.dumps(summary, allow_nan=False)
     for f in summary["files"]:

@@ -10,6 +10,7 @@ from truss import dynamics
 from truss.job import run_section
 from truss.report import markdown
 from truss.scenes import MODEL_DEFAULTS
+from truss.sections import SECTIONS, Context
 
 
 class _Tags(html.parser.HTMLParser):
@@ -28,7 +29,8 @@ def _table_rows(lines, first_cell):
 
 
 def test_section_has_units_meanings_and_the_paper(tmp_path):
-    result = run_section("statics", {}, dict(MODEL_DEFAULTS), tmp_path)
+    config = SECTIONS["statics"].validate({}, "statics")
+    result = run_section("statics", config, Context.of(MODEL_DEFAULTS), tmp_path)
     lines = markdown.section_lines("statics", result, 0.25)
     assert lines[0] == "## Statics of the truss"
     # every value of the summary is in the table, with its unit and a meaning

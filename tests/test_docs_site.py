@@ -97,7 +97,7 @@ def test_docs_build_offline_without_broken_links(built_site, source_root):
 def test_generated_references_are_complete(built_site):
     out, _ = built_site
     import truss
-    from truss.scenes import SECTION_PROVIDERS
+    from truss.sections import SECTIONS
 
     cli = _text(out / "cli.html")
     # every sub-command of the parser is documented, with the option --rate of simulate
@@ -106,7 +106,7 @@ def test_generated_references_are_complete(built_site):
         assert f"vmtruss{command}[-h]" in cli.replace(" ", ""), command
     assert "--rate" in cli and "|dmu/dt|" in cli
     scenes = (out / "scenes.html").read_text(encoding="utf-8")
-    for section in SECTION_PROVIDERS:
+    for section in SECTIONS:
         for key in truss.load_scene("default").sections.get(section, {}):
             assert (
                 f'<code class="docutils literal notranslate"><span class="pre">{key}</span>'

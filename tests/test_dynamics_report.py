@@ -10,10 +10,16 @@ import pytest
 import asymptotics
 import truss
 from truss import ParameterError
-from truss.dynamics import DynamicsStudy, critical_rate, study, validate_scene_section
+from truss.dynamics import critical_rate
 from truss.report.dynamics import write_report_section
+from truss.sections import SECTIONS, Context, DynamicsStudy
 
 MODEL = {"beta": 0.110, "l0c": 0.655, "t_osc": 9.477}
+validate_scene_section = SECTIONS["dynamics"].validate
+
+
+def study(config, model):
+    return SECTIONS["dynamics"].study(config, Context.of(model))
 
 
 def test_validate_fills_defaults_and_names_bad_keys():

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 import truss
-from truss import dynamics, engine, statics
+from truss import dynamics, engine, measurement, sections, statics
 from truss.constants import BETA, L0C, T_OSC
 from truss.engine import (
     AccuracyNotMet,
@@ -28,6 +28,7 @@ from truss.engine import (
 )
 from truss.job import run_scene
 from truss.scenes import load_scene, shipped_scenes
+from truss.sections import AMPLIFICATION, CRITICAL_POINTS
 
 MODELS = load_error_models()
 
@@ -76,7 +77,7 @@ def test_reduction_error_of_the_critical_points_is_measured_again_off_the_fit_gr
             "t_osc": abs(ex.t_osc - cp.t_osc) / cp.t_osc,
         }
         # the engine's bound (with its safety factor) covers the fresh measurement
-        assert MODELS.reduction_error("critical_points", alpha) >= max(rel.values())
+        assert MODELS.reduction_error(CRITICAL_POINTS.reduction_keys, alpha) >= max(rel.values())
         errs.append(rel)
     # and the fresh pair has the order two of the expansion
     for key in ("mu_c", "mu_star", "t_osc"):
@@ -115,13 +116,13 @@ def test_linear_model_is_outside_its_range_at_slow_rates():
 
 
 def test_integration_laws_converge_and_the_plan_meets_its_prediction():
-    rows = engine.measure_work_precision(quick=True, paths=["compiled-DOP853"])
+    rows = measurement.measure_work_precision(quick=True, paths=["compiled-DOP853"])
     lin = sorted((r for r in rows if r.model == "linear"), key=lambda r: -r.tolerance)
     errors = [r.error for r in lin]
     assert errors == sorted(errors, reverse=True) and errors[-1] < 1e-3 * errors[0]
     plan = MODELS.plan_integration("linear", 1e-7)
     assert plan.path == "compiled-DOP853"  # the compiled core is the cheapest measured path
-    exp = truss.Experiment(**engine.REFERENCE_EXPERIMENT, method="fast", error_estimate=False)
+    exp = truss.Experiment(**measurement.REFERENCE_EXPERIMENT, method="fast", error_estimate=False)
     ref = dynamics.simulate(exp.replace(rtol=1e-13, atol=1e-16)).max_abs_psi_a
     got = dynamics.simulate(exp.replace(rtol=plan.rtol, atol=1e-3 * plan.rtol)).max_abs_psi_a
     assert abs(got - ref) / ref <= 1e-7
@@ -129,25 +130,25 @@ def test_integration_laws_converge_and_the_plan_meets_its_prediction():
 
 # --------------------------------------------------------------------------- the engine
 def _points(att, sub):
-    return statics.critical_points_outcome(att, sub, beta=BETA, l0c=L0C)
+    return sections.critical_points_outcome(att, sub, beta=BETA, l0c=L0C)
 
 
 def test_target_moves_the_critical_points_up_and_down_the_ladder():
     alpha = 0.05
-    bound = MODELS.reduction_error("critical_points", alpha)
+    bound = MODELS.reduction_error(CRITICAL_POINTS.reduction_keys, alpha)
     loose, tight = 3 * bound, bound / 3
-    _, ch = answer(Request("critical_points", target=loose, alpha=alpha), _points)
+    _, ch = answer(Request(CRITICAL_POINTS, target=loose, alpha=alpha), _points)
     assert ch.model == "closed-form" and ch.error_estimate <= loose
-    out, ch = answer(Request("critical_points", target=tight, alpha=alpha, verify=True), _points)
+    out, ch = answer(Request(CRITICAL_POINTS, target=tight, alpha=alpha, verify=True), _points)
     assert ch.model == "exact" and "closed-form skipped" in ch.reason
     exact = statics.exact_critical_points(alpha)
     assert out.values[0] == exact.mu_c
 
 
 def test_target_moves_the_amplification_from_linear_to_quartic():
-    from truss.dynamics._section import _curves_outcome, validate_scene_section
+    from truss.sections._dynamics import _curves_outcome
 
-    cfg = validate_scene_section(
+    cfg = sections.SECTIONS["dynamics"].validate(
         {
             "dalpha": [1e-3],
             "gamma": [0.0],
@@ -166,10 +167,10 @@ def test_target_moves_the_amplification_from_linear_to_quartic():
 
     lin = compute(engine.Attempt("linear", "fast", None, 1e-10, None), None)
     predicted = float(np.max(MODELS.linear_error(lin.values, rates)))
-    _, ch = answer(Request("amplification", target=10 * predicted, verify=True), compute)
+    _, ch = answer(Request(AMPLIFICATION, target=10 * predicted, verify=True), compute)
     assert ch.model == "linear" and ch.verification["passed"] is True
     assert ch.verification["against"] == "quartic"
-    _, ch = answer(Request("amplification", target=predicted / 10), compute)
+    _, ch = answer(Request(AMPLIFICATION, target=predicted / 10), compute)
     assert ch.model == "quartic" and ch.meets_target
 
 

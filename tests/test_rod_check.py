@@ -14,8 +14,10 @@ from truss.rod import (
     equilibrium,
     shallow_bifurcation,
     shallow_fold,
-    validate_scene_section,
 )
+from truss.sections import SECTIONS
+
+validate_scene_section = SECTIONS["rod"].validate
 
 CLI = "import sys; from truss.cli import main; sys.exit(main())"
 

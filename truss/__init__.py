@@ -32,13 +32,12 @@ unit (``time_unit="t_osc"`` or ``"natural"``); angles are multiples of the clamp
 ``import truss`` does not import SymPy.
 """
 
+from ._version import __version__
 from .codegen import load_model
 from .dynamics import Experiment, critical_rate, phase_envelope, simulate
 from .scenes import load_scene
 from .statics import critical_points, equilibrium
 from .validation import ParameterError
-
-__version__ = "0.1.0"
 
 __all__ = [
     "Experiment",

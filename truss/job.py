@@ -1,8 +1,8 @@
 """The main job: run every enabled section of a scene and write one results folder.
 
-Each section is validated and computed by its package (``validate_scene_section`` and ``study``,
-see :data:`truss.scenes.SECTION_PROVIDERS`), which returns data, and rendered by
-:mod:`truss.report` (figures, CSV tables, its part of ``report.md``).
+Each section (:data:`truss.sections.SECTIONS`) was validated when the scene was loaded; here
+it computes its study, which returns data, rendered by :mod:`truss.report` (figures, CSV
+tables, its part of ``report.md``).
 
 The folder is built under a temporary name beside the target and renamed into place only when
 every section has succeeded, so a failed or interrupted run never leaves a half-written folder.
@@ -21,8 +21,6 @@ that no longer exist are deleted. Nothing else beside the target is touched.
 from __future__ import annotations
 
 import glob
-import importlib
-import inspect
 import json
 import os
 import pathlib
@@ -32,9 +30,11 @@ import tempfile
 import time
 
 from . import report
+from ._version import __version__
 from .processes import pid_alive
 from .report import markdown
-from .scenes import SECTION_PROVIDERS, Scene
+from .scenes import Scene
+from .sections import SECTIONS, Context
 from .validation import ParameterError
 
 __all__ = ["run_scene", "run_section"]
@@ -94,21 +94,20 @@ def _check_target(outdir: pathlib.Path) -> None:
         )
 
 
-def run_section(name: str, table: dict, model: dict, outdir: pathlib.Path, accuracy=None) -> dict:
-    """Validate, compute and render one section of a scene into ``outdir``.
+def run_section(name: str, config: dict, context: Context, outdir: pathlib.Path) -> dict:
+    """Compute and render one section of a scene into ``outdir``.
 
     Parameters
     ----------
     name : str
-        A section of :data:`truss.scenes.SECTION_PROVIDERS`.
-    table : dict
-        Its scene table (without ``enabled``); missing keys take their defaults.
-    model : dict
-        The scene's validated ``[model]`` table (:attr:`truss.scenes.Scene.model`).
+        A section of :data:`truss.sections.SECTIONS`.
+    config : dict
+        Its validated configuration (:attr:`truss.scenes.Scene.sections`, or the section's
+        ``validate`` of a table).
+    context : truss.sections.Context
+        The scene's truss and accuracy targets (:attr:`truss.scenes.Scene.context`).
     outdir : path-like
         The folder to write the section's files to.
-    accuracy : truss.engine.Targets, optional
-        The scene's accuracy targets (:attr:`truss.scenes.Scene.accuracy`).
 
     Returns
     -------
@@ -116,12 +115,7 @@ def run_section(name: str, table: dict, model: dict, outdir: pathlib.Path, accur
         The section's JSON-able summary; ``files`` lists the files written; ``choices`` how
         each of its quantities was obtained (:class:`truss.engine.Choice`).
     """
-    package = importlib.import_module(SECTION_PROVIDERS[name])
-    config = package.validate_scene_section(table, name)
-    if "accuracy" in inspect.signature(package.study).parameters:
-        data = package.study(config, model, accuracy=accuracy)
-    else:
-        data = package.study(config, model)
+    data = SECTIONS[name].study(config, context)
     result = report.write_section(name, data, outdir)
     result["choices"] = [{"section": name, **c.as_dict()} for c in getattr(data, "choices", ())]
     return result
@@ -155,11 +149,11 @@ def run_scene(scene: Scene, outdir: str | os.PathLike, *, progress=None) -> dict
         ) from None
     try:
         summary = _summary_head(scene)
-        for name, table in scene.sections.items():
+        for name, config in scene.sections.items():
             if progress is not None:
                 progress(name)
             start = time.perf_counter()
-            result = run_section(name, table, scene.model, work, scene.accuracy)
+            result = run_section(name, config, scene.context, work)
             elapsed = time.perf_counter() - start
             summary["choices"] += result.pop("choices")
             summary["sections"][name] = {"seconds": round(elapsed, 3), **result}
@@ -218,8 +212,6 @@ def _move_into_place(work: pathlib.Path, outdir: pathlib.Path) -> None:
 
 
 def _summary_head(scene: Scene) -> dict:
-    from . import __version__
-
     return {
         "generator": _GENERATOR,
         "version": __version__,

@@ -1,15 +1,15 @@
 """``.. scene-reference::``: the reference of the scene files, generated from the code.
 
 For every table of a scene (``[scene]``, ``[model]`` and each report section of
-:data:`truss.scenes.SECTION_PROVIDERS`) it lists each key with its default (what
-``validate_scene_section({})`` fills in, or :data:`truss.scenes.MODEL_DEFAULTS`) and the rule the
+:data:`truss.sections.SECTIONS`) it lists each key with its default (what the section's
+``validate({})`` fills in, or :data:`truss.scenes.MODEL_DEFAULTS`) and the rule the
 code enforces, taken from the :class:`truss.ParameterError` that :func:`truss.load_scene` raises
 when the key is given a value out of range: the table cannot drift from the validation.
 """
 
 from __future__ import annotations
 
-import importlib
+import inspect
 import json
 import pathlib
 import re
@@ -58,8 +58,8 @@ def _rule(section: str, key: str, default) -> str:
 
 
 def _sections():
-    from truss.engine import QUANTITIES
-    from truss.scenes import MODEL_DEFAULTS, SECTION_PROVIDERS
+    from truss.scenes import MODEL_DEFAULTS
+    from truss.sections import QUANTITIES, SECTIONS
 
     yield (
         "scene",
@@ -78,11 +78,10 @@ def _sections():
         dict.fromkeys(QUANTITIES),
         "Per-quantity relative targets, overriding ``[scene] accuracy``.",
     )
-    for name, module_name in SECTION_PROVIDERS.items():
-        module = importlib.import_module(module_name)
-        defaults = module.validate_scene_section({}, name)
-        doc = (module.__doc__ or "").strip().splitlines()[0]
-        yield name, {"enabled": True, **defaults}, f"Provided by :mod:`{module_name}`: {doc}"
+    for name, section in SECTIONS.items():
+        defaults = section.validate({}, name)
+        doc = (inspect.getmodule(section.study).__doc__ or "").strip().splitlines()[0]
+        yield name, {"enabled": True, **defaults}, f"Provided by :mod:`truss.sections`: {doc}"
 
 
 def _escape(text: str) -> str:

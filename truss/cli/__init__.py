@@ -27,6 +27,7 @@ import math
 import os
 import sys
 
+from .._version import __version__
 from ._args import ArgumentParser, UserError
 
 __all__ = ["main", "build_parser", "UserError", "OutputError", "print_json", "check_finite"]
@@ -101,8 +102,6 @@ def build_parser() -> ArgumentParser:
         epilog="Errors are one line on stderr (status 2 for bad input, 1 for an internal "
         "error); --debug, before or after COMMAND, shows the traceback instead.",
     )
-    from .. import __version__
-
     parser.add_argument("--version", action="version", version=f"vmtruss {__version__}")
     parser.add_argument("--debug", action="store_true", default=False, help=_DEBUG_HELP)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=ArgumentParser)

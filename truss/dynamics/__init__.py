@@ -22,13 +22,13 @@ from ._critical import (
 )
 from ._experiment import INTEGRATORS, METHODS, TIME_UNITS, Experiment, as_experiment
 from ._fast import FAST_MODELS, available_models, integrate_fast, integrate_fast_batch, run_fast
-from ._protocols import PROTOCOLS, WINDOWS, mu_of_t, mudot_of_t
-from ._section import DynamicsStudy, critical_rate_answer, study, validate_scene_section
+from ._protocols import DEFAULT_WINDOW, PROTOCOLS, WINDOWS, mu_of_t, mudot_of_t
 from ._simulate import PhaseEnvelope, SimulationResult, initial_state, phase_envelope, simulate
 
 __all__ = [
     "CRITICAL_DEFAULTS",
     "CRITICAL_RATE_METHOD",
+    "DEFAULT_WINDOW",
     "FAST_MODELS",
     "INTEGRATORS",
     "METHODS",
@@ -36,14 +36,12 @@ __all__ = [
     "TIME_UNITS",
     "WINDOWS",
     "CriticalRate",
-    "DynamicsStudy",
     "Experiment",
     "PhaseEnvelope",
     "SimulationResult",
     "as_experiment",
     "available_models",
     "critical_rate",
-    "critical_rate_answer",
     "initial_state",
     "integrate_fast",
     "integrate_fast_batch",
@@ -53,6 +51,4 @@ __all__ = [
     "phase_envelope",
     "run_fast",
     "simulate",
-    "study",
-    "validate_scene_section",
 ]

@@ -42,7 +42,9 @@ from ..validation import (
     as_positive,
     as_positive_in_range,
 )
+from ._fast import fast_arguments
 from ._protocols import DEFAULT_WINDOW, MU_STOP, PROTOCOLS, T_STOP_EXTRA, WINDOWS, t_stop
+from ._setup import initial_state, start_state
 
 __all__ = ["Experiment", "TIME_UNITS", "METHODS", "INTEGRATORS", "as_experiment"]
 
@@ -271,15 +273,11 @@ class Experiment:
     def start(self):
         """``(q, dq/dμ, ω_A)`` of the start: the equilibrium at μ0, its slow-manifold direction
         and the antisymmetric angular frequency (per natural time); read-only arrays."""
-        from ._setup import start_state
-
         return start_state(self)
 
     @cached_property
     def y0(self) -> np.ndarray:
         """The state at ``t̂ = 0`` (model coordinates, velocities per natural time; read-only)."""
-        from ._setup import initial_state
-
         y = initial_state(self)
         y.setflags(write=False)
         return y
@@ -288,15 +286,11 @@ class Experiment:
     def fast_arguments(self) -> tuple:
         """The compiled core's validated arguments for this experiment
         (:func:`truss.dynamics.run_fast`), built once."""
-        from ._fast import fast_arguments
-
         return fast_arguments(self)
 
     def initial_states(self, rate_natural=None, phase=None) -> np.ndarray:
         """States at ``t̂ = 0`` broadcast over ``rate_natural`` (per natural time) and ``phase``
         (radians); shape ``broadcast + (NSTATE,)``."""
-        from ._setup import initial_state
-
         return initial_state(self, rate_natural, phase)
 
     # ------------------------------------------------------------------ coordinates

@@ -21,7 +21,6 @@ Unit conversion and initial states are the job of the caller (:func:`truss.dynam
 
 from __future__ import annotations
 
-import functools
 import math
 import os
 from collections.abc import Mapping
@@ -29,6 +28,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from .. import statics
+from .._compiled import odecore
 from ..constants import T_OSC
 from ..validation import ParameterError, as_choice, as_in_range, as_int_in_range, as_positive
 from ._protocols import (
@@ -55,17 +55,9 @@ FAST_MODELS: tuple[str, ...] = ("linear", "quartic", "exact")
 _LAW = {"rest": "linear", "slow-manifold": "linear", "adiabatic": "linear", "ramp": "ramp"}
 
 
-@functools.cache
 def _core():
-    try:
-        from .. import _odecore
-    except ImportError as exc:  # pragma: no cover - only without the compiled extension
-        raise ImportError(
-            f"the compiled fast path truss._odecore is not built ({exc}): install the package "
-            "with `pip install .`, or build in place with `cmake -S . -B build/dev -G Ninja && "
-            "cmake --build build/dev`; method='reference' does not need it"
-        ) from exc
-    return _odecore
+    """The compiled core (method='reference' does not need it)."""
+    return odecore()
 
 
 def available_models() -> tuple[str, ...]:

@@ -12,12 +12,11 @@ import numpy as np
 from .. import statics
 from ..validation import ParameterError
 from ._adiabatic import adiabatic_start
-from ._experiment import Experiment
 
 __all__ = ["start_state", "initial_state"]
 
 
-def start_state(exp: Experiment):
+def start_state(exp):
     """Equilibrium at μ0, its slow-manifold direction dq/dμ and ω_A (per natural time).
 
     Depends only on the model and the static parameters, so it is computed once per set of them
@@ -52,7 +51,7 @@ def _start_cached(model, mu0, dalpha, beta, l0c, alpha):
     return q, dq_dmu, float(omega_a)
 
 
-def _adiabatic_states(exp: Experiment, r: np.ndarray) -> np.ndarray:
+def _adiabatic_states(exp, r: np.ndarray) -> np.ndarray:
     """Adiabatic states (positions, velocities) for every rate of ``r`` (per natural time)."""
     out = np.empty(r.shape + (2 * len(exp.start[0]),))
     for rate in np.unique(r):
@@ -61,7 +60,7 @@ def _adiabatic_states(exp: Experiment, r: np.ndarray) -> np.ndarray:
     return out
 
 
-def initial_state(exp: Experiment, rate_natural=None, phase=None) -> np.ndarray:
+def initial_state(exp, rate_natural=None, phase=None) -> np.ndarray:
     """State at ``t̂ = 0`` in the model's coordinates (velocities per natural time).
 
     Vectorised: ``rate_natural`` (per natural time) and ``phase`` (radians) broadcast against

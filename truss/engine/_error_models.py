@@ -1,8 +1,8 @@
 """The error model of each rung, read from the measured data shipped with the package.
 
 The data file ``truss/engine/data/error_models.json`` is written by
-``python -m truss.engine refit`` (see :mod:`truss.engine._model_errors` and
-:mod:`truss.engine._workprecision`): the reduction and linearisation errors at the paper's truss
+``python -m truss.measurement refit`` (see :mod:`truss.measurement._model_errors` and
+:mod:`truss.measurement._workprecision`): the reduction and linearisation errors at the paper's truss
 (β = 0.110, L0C = 0.655) and the work-precision rows of every integration path. Its provenance
 (toolkit version, date, machine) is kept in the file.
 """
@@ -26,13 +26,6 @@ __all__ = ["ErrorModels", "load_error_models", "DATA_FILE", "MethodPlan", "MODEL
 MODEL_SAFETY = 2.0
 
 DATA_FILE = pathlib.Path(__file__).resolve().parent / "data" / "error_models.json"
-
-#: The quantities whose reduction error is measured, per scene quantity.
-_REDUCTION_KEYS = {
-    "critical_points": ("mu_c", "mu_star", "t_osc"),
-    "amplification": ("amplification",),
-    "critical_rate": ("critical_rate",),
-}
 
 #: Integration paths per method of an experiment: ``fast`` is the compiled core, ``reference``
 #: SciPy's solve_ivp with the named integrator.
@@ -105,8 +98,8 @@ class ErrorModels:
     provenance: dict
 
     # -- model errors ------------------------------------------------------------------------
-    def reduction_error(self, quantity: str, alpha: float | None) -> float:
-        """Bound on the relative reduction error of ``quantity`` at clamp angle ``alpha``.
+    def reduction_error(self, keys: tuple[str, ...], alpha: float | None) -> float:
+        """Bound on the relative reduction error of the laws ``keys`` at clamp angle ``alpha``.
 
         0 for ``alpha=None`` (the α → 0 limit the reduced models describe exactly); ``inf``
         beyond the largest α the law was measured at (outside the reduced model's measured
@@ -115,16 +108,16 @@ class ErrorModels:
         if alpha is None:
             return 0.0
         worst = 0.0
-        for key in _REDUCTION_KEYS[quantity]:
+        for key in keys:
             law = self.reduction[key]
             if alpha > law.x_max * (1 + 1e-9):
                 return math.inf
             worst = max(worst, MODEL_SAFETY * float(law(alpha)))
         return worst
 
-    def reduction_alpha_max(self, quantity: str) -> float:
-        """The largest α (radians) at which the reduction error of ``quantity`` is measured."""
-        return min(self.reduction[k].x_max for k in _REDUCTION_KEYS[quantity])
+    def reduction_alpha_max(self, keys: tuple[str, ...]) -> float:
+        """The largest α (radians) at which the reduction laws ``keys`` are measured."""
+        return min((self.reduction[k].x_max for k in keys), default=math.inf)
 
     def linear_error(self, m, rate) -> np.ndarray:
         """Bound on the relative error of the linear model's max|ψ_A| (``m``) at ``rate`` (per

@@ -18,14 +18,16 @@ From the cheapest to the most complete:
 ``rod``
     The discrete-elastic-rod model of the arch itself (:mod:`truss.rod`).
 
-Each :class:`Quantity` lists the rungs that can compute it, in ladder order.
+Each :class:`Quantity` lists the rungs that can compute it, in ladder order; the quantities
+themselves are described by the layer that asks for them (:mod:`truss.sections`).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
 
-__all__ = ["RUNGS", "Quantity", "QUANTITIES", "next_rung", "rung_index"]
+__all__ = ["OWN_SOLVERS", "REDUCED_RUNGS", "RUNGS", "Quantity", "next_rung", "rung_index"]
 
 #: The rungs, cheapest first (the ``model`` of a choice is one of these).
 RUNGS: tuple[str, ...] = ("closed-form", "linear", "quartic", "exact", "rod")
@@ -43,9 +45,32 @@ def next_rung(rung: str, rungs: tuple[str, ...] | None = None) -> str | None:
     return above[0] if above else None
 
 
+#: The rungs that reduce the exact truss in the clamp angle α: their error against it is the
+#: measured reduction error ``C α^q`` of the quantity.
+REDUCED_RUNGS: tuple[str, ...] = ("closed-form", "linear", "quartic")
+
+#: The rungs that are solved by their own method, without an integration tolerance.
+OWN_SOLVERS: dict[str, str] = {"closed-form": "closed-form", "rod": "newmark"}
+
+
+def _no_error(rung, request, outcome, models):
+    return 0.0
+
+
+def _no_notes(rung):
+    return ()
+
+
+def _no_limits(models):
+    return ""
+
+
 @dataclass(frozen=True)
 class Quantity:
-    """A quantity a scene can ask for.
+    """A quantity the engine can be asked for, described by its caller.
+
+    The engine knows the ladder, not the quantities: each one brings the rungs that can
+    compute it and the parts of its error model that are its own.
 
     Attributes
     ----------
@@ -54,53 +79,33 @@ class Quantity:
     description : str
         What it is, with its unit.
     rungs : tuple of str
-        The rungs that can compute it, cheapest first.
+        The rungs that can compute it, cheapest first (a subset of :data:`RUNGS`).
     integrates : bool
         Whether computing it needs a time integration.
+    reduction_keys : tuple of str
+        The keys of its measured reduction laws (``ErrorModels.reduction``), applied on the
+        :data:`REDUCED_RUNGS`; empty: no reduction error.
+    solvers : dict of str to str
+        Rungs solved by their own method (no tolerance), besides :data:`OWN_SOLVERS`.
+    a_posteriori : callable
+        ``a_posteriori(rung, request, outcome, models)``: the model error per point that
+        depends on the computed outcome (relative, added to the reduction error).
+    limits : callable
+        ``limits(models)``: the validity limits of its error models, in words (for messages).
+    notes : callable
+        ``notes(rung)``: remarks added to the reason of a choice on ``rung``.
     """
 
     name: str
     description: str
     rungs: tuple[str, ...]
     integrates: bool
+    reduction_keys: tuple[str, ...] = ()
+    solvers: dict = field(default_factory=dict)
+    a_posteriori: Callable = _no_error
+    limits: Callable = _no_limits
+    notes: Callable = _no_notes
 
-
-#: The quantities of the shipped report sections, by name.
-QUANTITIES: dict[str, Quantity] = {
-    q.name: q
-    for q in (
-        Quantity(
-            "critical_points",
-            "mu_c, mu_star (dimensionless end-shortenings) and t_osc (natural time units) of the "
-            "perfect truss",
-            ("closed-form", "exact"),
-            False,
-        ),
-        Quantity(
-            "critical_rate",
-            "the adiabatic critical unloading rate |mu'|_c per t_osc, with kappa and c (on the "
-            "perfect, symmetric trajectory psi_A = 0, where the linear and quartic models agree; "
-            "the exact truss has no critical-rate solver)",
-            ("linear",),
-            True,
-        ),
-        Quantity(
-            "amplification",
-            "max|psi_A| over the window (and amplification, growth) against the unloading rate",
-            ("linear", "quartic", "exact"),
-            True,
-        ),
-        Quantity(
-            "critical_equation",
-            "the temporal maxima of the critical parabolic-cylinder equation (closed form)",
-            ("closed-form",),
-            False,
-        ),
-        Quantity(
-            "rod_check",
-            "the discrete-elastic-rod arch: thresholds, snap mu, amplification and growth",
-            ("rod",),
-            True,
-        ),
-    )
-}
+    def solver(self, rung: str) -> str | None:
+        """The own method of ``rung`` for this quantity (None: integrated with a tolerance)."""
+        return self.solvers.get(rung, OWN_SOLVERS.get(rung))

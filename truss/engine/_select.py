@@ -31,7 +31,7 @@ import numpy as np
 
 from ..validation import ParameterError
 from ._error_models import ErrorModels, load_error_models
-from ._ladder import QUANTITIES, next_rung
+from ._ladder import REDUCED_RUNGS, Quantity, next_rung
 
 __all__ = [
     "AccuracyNotMet",
@@ -62,8 +62,8 @@ class Request:
 
     Attributes
     ----------
-    quantity : str
-        A key of :data:`truss.engine.QUANTITIES`.
+    quantity : Quantity
+        What is asked for: its rungs and the parts of its error model that are its own.
     target : float or None
         Relative accuracy target; None: no target (the scene's settings are used as given).
     alpha : float or None
@@ -83,7 +83,7 @@ class Request:
         critical rate: roots on the compiled core, the trajectory at the root on SciPy).
     """
 
-    quantity: str
+    quantity: Quantity
     target: float | None = None
     alpha: float | None = None
     verify: bool = False
@@ -97,7 +97,7 @@ class Request:
 
     @property
     def rungs(self) -> tuple[str, ...]:
-        rungs = QUANTITIES[self.quantity].rungs
+        rungs = self.quantity.rungs
         if self.alpha is None:  # the exact truss needs a finite clamp angle
             rungs = tuple(r for r in rungs if r != "exact")
         if self.model is not None:
@@ -209,35 +209,23 @@ def _relative(outcome: Outcome) -> np.ndarray:
 
 def model_error(request: Request, rung: str, outcome: Outcome | None, models: ErrorModels):
     """Relative model error per point of ``rung`` against the next rung up (scalar before a
-    run, when ``outcome`` is None)."""
+    run, when ``outcome`` is None): the measured reduction error on the reduced rungs, plus
+    the quantity's own a-posteriori part (:attr:`Quantity.a_posteriori`)."""
     q = request.quantity
-    if rung in ("closed-form", "linear", "quartic") and q != "critical_equation":
-        red = models.reduction_error(q, request.alpha)
-    else:
-        red = 0.0
+    red = models.reduction_error(q.reduction_keys, request.alpha) if rung in REDUCED_RUNGS else 0.0
     if outcome is None:
         return red
     red = np.full(np.shape(outcome.values), red, dtype=float)
-    if (
-        q == "amplification"
-        and request.alpha is not None
-        and rung in ("linear", "quartic", "exact")
-    ):
-        # at finite alpha, rates beyond the measured ones are validated on no truss rung
-        red = np.where(outcome.indicators["rate"] > models.reduction_rate_max, np.inf, red)
-    if rung == "linear" and q == "amplification":
-        ind = outcome.indicators
-        return red + models.linear_error(ind["max_abs_psi_a"], ind["rate"])
-    return red
+    return red + q.a_posteriori(rung, request, outcome, models)
 
 
 def _attempt(request: Request, rung: str, models: ErrorModels, room: float | None):
     """The attempt on ``rung`` and the reason for its method and tolerance."""
-    if rung in ("closed-form", "rod"):
-        method = {"closed-form": "closed-form", "rod": "newmark"}[rung]
-        return Attempt(rung, method, None, request.rtol, request.alpha), "the rung's own solver"
-    if rung == "exact" and request.quantity == "critical_points":
-        return Attempt(rung, "continuation", None, None, request.alpha), "pseudo-arclength"
+    own = request.quantity.solver(rung)
+    if own is not None:
+        return Attempt(
+            rung, own, None, request.rtol, request.alpha
+        ), f"the rung's own solver ({own})"
     alpha = request.alpha if rung == "exact" else None
     if request.rtol is not None or request.method is not None or room is None:
         rtol = request.rtol if request.rtol is not None else request.default_rtol
@@ -259,9 +247,14 @@ def _attempt(request: Request, rung: str, models: ErrorModels, room: float | Non
     return Attempt(rung, plan.method, plan.integrator, plan.rtol, alpha), why
 
 
-def _largest(outcome: Outcome, key: str) -> str:
-    v = outcome.indicators.get(key)
-    return "n/a" if v is None or np.size(v) == 0 else f"{float(np.max(np.abs(v))):.3g}"
+def _indicators(outcome: Outcome) -> str:
+    """The largest magnitude of each indicator of ``outcome``, in words."""
+    parts = [
+        f"{key} up to {float(np.max(np.abs(v))):.3g}"
+        for key, v in outcome.indicators.items()
+        if np.size(v)
+    ]
+    return ", ".join(parts) or "no indicators"
 
 
 def _sample(n: int) -> np.ndarray:
@@ -270,7 +263,7 @@ def _sample(n: int) -> np.ndarray:
 
 def _verify(request, rung, outcome, total, compute, models):
     """Compare a sample of points with the next rung up; returns (passed, record, seconds)."""
-    rungs = QUANTITIES[request.quantity].rungs
+    rungs = request.quantity.rungs
     if request.alpha is None:
         rungs = tuple(r for r in rungs if r != "exact")
     above = next_rung(rung, rungs)
@@ -323,114 +316,115 @@ def answer(request: Request, compute, models: ErrorModels | None = None):
         rung reached), or if the quantity has no rung valid for the request.
     """
     models = models or load_error_models()
-    target = request.target
+    name = request.quantity.name
     tried = []
     rungs = request.rungs
     if not rungs:
         raise AccuracyNotMet(
-            f"{request.quantity}: no model rung can compute it for this scene "
+            f"{name}: no model rung can compute it for this scene "
             f"(model = {request.model!r}, alpha = {request.alpha!r})"
         )
     for rung in rungs:
-        prior = float(np.max(model_error(request, rung, None, models)))
-        if not math.isfinite(prior):
-            tried.append(
-                f"{rung} skipped: alpha = {request.alpha} is beyond the measured range of its "
-                f"error model (alpha <= {models.reduction_alpha_max(request.quantity):g})"
-            )
-            continue
-        if target is not None and prior > target:
-            tried.append(f"{rung} skipped: its measured model error {prior:.2g} > target")
-            continue
-        room = None if target is None else max(target - prior, 0.1 * target)
-        attempt, why = _attempt(request, rung, models, room)
-        t0 = time.perf_counter()
-        try:
-            outcome = compute(attempt, None)
-        except (RuntimeError, ArithmeticError) as exc:  # the rung's solver failed: go up
-            tried.append(f"{rung}: its solver failed ({exc})")
-            continue
-        seconds = time.perf_counter() - t0
-        merr = np.broadcast_to(
-            model_error(request, rung, outcome, models), np.shape(outcome.values)
-        )
-        ierr = _relative(outcome)
-        total = merr + ierr
-        est = float(np.max(total)) if total.size else 0.0
-        if not math.isfinite(est) and rung != rungs[-1]:
-            tried.append(
-                f"{rung}: outside the validity of its error model (max|psi_A| = "
-                f"{_largest(outcome, 'max_abs_psi_a')}, rate up to "
-                f"{_largest(outcome, 'rate')} per t_osc; linear model: max|psi_A| <= "
-                f"{models.linear_m_max:g}, rate <= {models.linear_rate_max:g})"
-            )
-            continue
-        if target is not None and not est <= target:
-            tried.append(
-                f"{rung}: error estimate {est:.2g} (model {float(np.max(merr)):.2g}, "
-                f"integration {float(np.max(ierr)):.2g}) > target"
-            )
-            continue
-        verification = None
-        if request.verify:
-            passed, verification, vsec = _verify(request, rung, outcome, total, compute, models)
-            seconds += vsec
-            if passed is None:
-                tried.append(
-                    f"not verified: the {verification['against']} rung failed on the sample "
-                    f"({verification['note']})"
-                )
-            elif not passed:
-                tried.append(
-                    f"{rung}: verification against {verification['against']} failed "
-                    f"(difference {verification['max_difference']:.2g} > "
-                    f"{verification['allowed']:.2g})"
-                )
-                continue
-        lead = "lowest rung meeting the target" if target is not None else "lowest valid rung"
-        if request.model is not None:
-            lead = "model fixed by the scene"
-        if not math.isfinite(est):
-            lead += (
-                " (outside the validity of its error model: no error estimate; max|psi_A| = "
-                f"{_largest(outcome, 'max_abs_psi_a')}, rate up to {_largest(outcome, 'rate')} "
-                "per t_osc)"
-            )
-        notes = []
-        if rung == "exact" and request.quantity == "amplification":
-            from ._rod_comparison import rod_agreement
-
-            agree = rod_agreement("exact", "growth")
-            if agree["scenarios"]:
-                notes.append(
-                    "the error against the rod is not in the estimate: over the calibrated "
-                    f"validity map the exact truss reproduces the rod's growth to 10 % in "
-                    f"{agree['within_10']:.0%} of {agree['scenarios']} scenarios (median "
-                    f"difference {agree['median_rel_diff']:.0%})"
-                )
-        reason = "; ".join([f"{lead}: {rung}", why, *tried, *notes])
-        choice = Choice(
-            quantity=request.quantity,
-            model=rung,
-            method=request.method_label
-            or (
-                attempt.method
-                if attempt.integrator is None
-                else f"{attempt.method}:{attempt.integrator}"
-            ),
-            tolerance=attempt.rtol,
-            error_estimate=est,
-            seconds=round(seconds, 4),
-            reason=reason,
-            target=target,
-            meets_target=None if target is None else bool(est <= target),
-            model_error=float(np.max(merr)) if merr.size else 0.0,
-            integration_error=float(np.max(ierr)) if ierr.size else 0.0,
-            verification=verification,
-        )
-        return outcome, choice
+        found = _try_rung(request, rung, rung == rungs[-1], compute, models, tried)
+        if found is not None:
+            return found
+    target = request.target
     wanted = "its validity limits" if target is None else f"the relative accuracy target {target:g}"
     raise AccuracyNotMet(
-        f"{request.quantity}: no model rung meets {wanted} (alpha = {request.alpha!r}): "
-        + "; ".join(tried)
+        f"{name}: no model rung meets {wanted} (alpha = {request.alpha!r}): " + "; ".join(tried)
     )
+
+
+def _try_rung(request: Request, rung: str, last: bool, compute, models: ErrorModels, tried: list):
+    """Run ``rung``; the (Outcome, Choice) if it is accepted, else None (why goes to ``tried``)."""
+    target = request.target
+    prior = float(np.max(model_error(request, rung, None, models)))
+    if not math.isfinite(prior):
+        alpha_max = models.reduction_alpha_max(request.quantity.reduction_keys)
+        tried.append(
+            f"{rung} skipped: alpha = {request.alpha} is beyond the measured range of its "
+            f"error model (alpha <= {alpha_max:g})"
+        )
+        return None
+    if target is not None and prior > target:
+        tried.append(f"{rung} skipped: its measured model error {prior:.2g} > target")
+        return None
+    room = None if target is None else max(target - prior, 0.1 * target)
+    attempt, why = _attempt(request, rung, models, room)
+    t0 = time.perf_counter()
+    try:
+        outcome = compute(attempt, None)
+    except (RuntimeError, ArithmeticError) as exc:  # the rung's solver failed: go up
+        tried.append(f"{rung}: its solver failed ({exc})")
+        return None
+    seconds = time.perf_counter() - t0
+    merr = np.broadcast_to(model_error(request, rung, outcome, models), np.shape(outcome.values))
+    ierr = _relative(outcome)
+    total = merr + ierr
+    est = float(np.max(total)) if total.size else 0.0
+    if not math.isfinite(est) and not last:
+        limits = request.quantity.limits(models)
+        tried.append(
+            f"{rung}: outside the validity of its error model ({_indicators(outcome)}"
+            + (f"; {limits})" if limits else ")")
+        )
+        return None
+    if target is not None and not est <= target:
+        tried.append(
+            f"{rung}: error estimate {est:.2g} (model {float(np.max(merr)):.2g}, "
+            f"integration {float(np.max(ierr)):.2g}) > target"
+        )
+        return None
+    verification = None
+    if request.verify:
+        passed, verification, vsec = _verify(request, rung, outcome, total, compute, models)
+        seconds += vsec
+        if passed is None:
+            tried.append(
+                f"not verified: the {verification['against']} rung failed on the sample "
+                f"({verification['note']})"
+            )
+        elif not passed:
+            tried.append(
+                f"{rung}: verification against {verification['against']} failed "
+                f"(difference {verification['max_difference']:.2g} > "
+                f"{verification['allowed']:.2g})"
+            )
+            return None
+    reason = "; ".join([_lead(request, est, outcome) + f": {rung}", why, *tried])
+    reason = "; ".join([reason, *request.quantity.notes(rung)])
+    choice = Choice(
+        quantity=request.quantity.name,
+        model=rung,
+        method=request.method_label
+        or (
+            attempt.method
+            if attempt.integrator is None
+            else f"{attempt.method}:{attempt.integrator}"
+        ),
+        tolerance=attempt.rtol,
+        error_estimate=est,
+        seconds=round(seconds, 4),
+        reason=reason,
+        target=target,
+        meets_target=None if target is None else bool(est <= target),
+        model_error=float(np.max(merr)) if merr.size else 0.0,
+        integration_error=float(np.max(ierr)) if ierr.size else 0.0,
+        verification=verification,
+    )
+    return outcome, choice
+
+
+def _lead(request: Request, est: float, outcome: Outcome) -> str:
+    """The first words of a choice's reason."""
+    if request.model is not None:
+        lead = "model fixed by the scene"
+    elif request.target is not None:
+        lead = "lowest rung meeting the target"
+    else:
+        lead = "lowest valid rung"
+    if not math.isfinite(est):
+        lead += (
+            f" (outside the validity of its error model: no error estimate; {_indicators(outcome)})"
+        )
+    return lead

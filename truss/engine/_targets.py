@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ..validation import ParameterError, as_in_range
-from ._ladder import QUANTITIES
+from ._ladder import Quantity
 from ._select import Request
 
 __all__ = ["Targets", "ACCURACY_RANGE", "targets_from_scene"]
@@ -40,11 +40,11 @@ class Targets:
         """The relative target of ``quantity`` (None: none)."""
         return self.per_quantity.get(quantity, self.default)
 
-    def request(self, quantity: str, **fixed) -> Request:
+    def request(self, quantity: Quantity, **fixed) -> Request:
         """The engine request of ``quantity`` with the settings the scene fixed."""
         return Request(
             quantity=quantity,
-            target=self.target(quantity),
+            target=self.target(quantity.name),
             alpha=self.alpha,
             verify=self.verify,
             **fixed,
@@ -63,8 +63,20 @@ def _accuracy(name: str, value) -> float:
     return as_in_range(name, value, *ACCURACY_RANGE)
 
 
-def targets_from_scene(head: dict, table: dict | None, alpha) -> Targets:
-    """Validate ``[scene] accuracy``/``verify``, the ``[accuracy]`` table and α."""
+def targets_from_scene(head: dict, table: dict | None, alpha, quantities) -> Targets:
+    """Validate ``[scene] accuracy``/``verify``, the ``[accuracy]`` table and α.
+
+    Parameters
+    ----------
+    head : dict
+        The ``[scene]`` table.
+    table : dict or None
+        The ``[accuracy]`` table: quantity name = relative target.
+    alpha : float or None
+        The validated ``[model] alpha`` (radians).
+    quantities : collection of str
+        The names of the quantities a scene may ask for.
+    """
     default = head.get("accuracy")
     if default is not None:
         default = _accuracy("scene.accuracy", default)
@@ -76,10 +88,10 @@ def targets_from_scene(head: dict, table: dict | None, alpha) -> Targets:
         if not isinstance(table, dict):
             raise ParameterError("accuracy must be a table of quantity = relative target")
         for key, value in table.items():
-            if key not in QUANTITIES:
+            if key not in quantities:
                 raise ParameterError(
                     f"accuracy.{key} is not a known quantity (allowed: "
-                    f"{', '.join(sorted(QUANTITIES))})"
+                    f"{', '.join(sorted(quantities))})"
                 )
             per[key] = _accuracy(f"accuracy.{key}", value)
     return Targets(default=default, per_quantity=per, verify=verify, alpha=alpha)

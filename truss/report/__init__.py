@@ -1,7 +1,8 @@
 """The report layer of the main job (``vmtruss run``): results to figures, CSV and Markdown.
 
-The computing packages return data (:class:`truss.dynamics.DynamicsStudy`,
-:class:`asymptotics.AsymptoticsStudy`, :class:`truss.rod.RodStudy`); this package draws them.
+The sections (:mod:`truss.sections`) return data (:class:`~truss.sections.StaticsStudy`,
+:class:`~truss.sections.DynamicsStudy`, :class:`~truss.sections.AsymptoticsStudy`,
+:class:`~truss.sections.RodStudy`); this package draws them.
 One module per section (:mod:`~truss.report.dynamics`, :mod:`~truss.report.asymptotics`,
 :mod:`~truss.report.rod`) writes that section's figures (matplotlib, on an Agg canvas; the
 global backend is left alone) and CSV tables and returns its JSON-able summary;

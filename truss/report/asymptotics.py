@@ -1,4 +1,4 @@
-"""Figures, tables and summary of the asymptotics section (:class:`asymptotics.AsymptoticsStudy`).
+"""Figures, tables and summary of the asymptotics section (:class:`truss.sections.AsymptoticsStudy`).
 
 Files (prefix ``asymptotics_``): ``solutions.png`` (φ_δα̂, φ_osc, ψ̃ for several γ),
 ``max_vs_gamma.png`` + ``gamma.csv`` (phase-optimal max ψ̃ vs γ, truss if compared),
@@ -13,7 +13,8 @@ import pathlib
 
 import numpy as np
 
-from asymptotics import PAPER_VALUES, AsymptoticsStudy
+from asymptotics import PAPER_VALUES
+from truss.sections import AsymptoticsStudy
 
 from ._figures import new_figure, save_figure
 from .tables import write_columns

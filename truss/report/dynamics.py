@@ -1,4 +1,4 @@
-"""Figures, tables and summary of the dynamics section (a :class:`truss.dynamics.DynamicsStudy`).
+"""Figures, tables and summary of the dynamics section (a :class:`truss.sections.DynamicsStudy`).
 
 Files (prefixed ``dynamics_``): ``statics.csv`` (critical points and periods),
 ``branches.png`` (equilibrium branches), ``critical_rate.csv`` (per protocol),
@@ -12,7 +12,7 @@ import pathlib
 
 import numpy as np
 
-from truss.dynamics import DynamicsStudy
+from truss.sections import DynamicsStudy
 
 from ._figures import new_figure, save_figure
 from .tables import write_rows

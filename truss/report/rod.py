@@ -1,4 +1,4 @@
-"""Figures, tables and summary of the rod section (a :class:`truss.rod.RodStudy`).
+"""Figures, tables and summary of the rod section (a :class:`truss.sections.RodStudy`).
 
 Files (prefix ``rod_``): ``rod_theta_h.png`` (θ(t), h(t) for ``demo_rates``),
 ``rod_check.png`` (𝒜 and G against the rate, rod and truss), ``rod_statics.csv``,
@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import pathlib
 
-from truss.rod import RodStudy
+from truss.sections import RodStudy
 
 from ._figures import new_figure, save_figure
 from .tables import write_records

@@ -22,7 +22,6 @@ from ._check import check, mapping_factor
 from ._core import RodSolverError
 from ._model import LOADINGS, SCHEMES, T_STAR, WINDOWS, ArchSpec, Protocol, RodResult
 from ._run import critical_mu, equilibrium, fold_mu, inverted_branch, modes, run
-from ._section import RodStudy, study, validate_scene_section
 from ._shallow import (
     clamped_beam_frequencies,
     clamped_buckling_loads,
@@ -58,7 +57,6 @@ __all__ = [
     "Protocol",
     "RodResult",
     "RodSolverError",
-    "RodStudy",
     "check",
     "clamped_beam_frequencies",
     "clamped_buckling_loads",
@@ -75,6 +73,4 @@ __all__ = [
     "shallow_natural_height",
     "shallow_natural_period",
     "shallow_natural_tau",
-    "study",
-    "validate_scene_section",
 ]

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 
+from .._compiled import rodcore
 from ..validation import ParameterError
 
 __all__ = ["RodSolverError", "core", "translate_errors", "make_config"]
@@ -20,16 +21,7 @@ class RodSolverError(RuntimeError):
 
 def core():
     """The compiled module ``truss._rodcore`` (ImportError with a hint if it is not built)."""
-    try:
-        from .. import _rodcore
-    except ImportError as exc:  # pragma: no cover - build problem
-        raise ImportError(
-            "truss._rodcore is not built: `pip install .` or `cmake -S . -B build/dev -G Ninja && "
-            "cmake --build build/dev --target _rodcore`"
-        ) from exc
-    if not hasattr(_rodcore, "run_arch"):  # pragma: no cover - stale placeholder build
-        raise ImportError("truss._rodcore is a stale build without run_arch: rebuild it")
-    return _rodcore
+    return rodcore()
 
 
 @contextlib.contextmanager

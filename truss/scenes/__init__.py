@@ -4,7 +4,7 @@ A scene has a ``[scene]`` table (``name``, ``description``, and optionally ``acc
 relative accuracy target for every quantity, and ``verify = true|false``), a ``[model]`` table
 with the truss parameters shared by every part (``beta``, ``l0c``, ``t_osc`` and optionally
 the clamp angle ``alpha`` in radians), an optional ``[accuracy]`` table of per-quantity targets
-(keys of :data:`truss.engine.QUANTITIES`), and one table per part of the report
+(keys of :data:`truss.sections.QUANTITIES`), and one table per part of the report
 (``[statics]``, ``[dynamics]``, ``[asymptotics]``, ``[rod]``), each with an optional
 ``enabled = true|false``. Every key is checked: an unknown key, a wrong type or a value out of
 range is a :class:`~truss.ParameterError` naming ``section.key`` and the allowed range.
@@ -18,13 +18,13 @@ The shipped default scene is ``default`` (``truss/scenes/default.toml``).
 
 from __future__ import annotations
 
-import importlib
 import pathlib
 import re
 import tomllib
 from dataclasses import dataclass, field
 
 from ..engine import Targets, targets_from_scene
+from ..sections import QUANTITIES, SECTIONS, Context
 from ..validation import (
     T_OSC_RANGE,
     ParameterError,
@@ -35,19 +35,9 @@ from ..validation import (
     check_scene_types,
 )
 
-__all__ = ["Scene", "load_scene", "shipped_scenes", "SECTION_PROVIDERS"]
+__all__ = ["MODEL_DEFAULTS", "Scene", "load_scene", "shipped_scenes"]
 
 _HERE = pathlib.Path(__file__).resolve().parent
-
-#: Report sections, in report order, and the package of each: its ``validate_scene_section(table,
-#: prefix)`` checks the table and fills the defaults, its ``study(config, model)`` computes the
-#: section and returns data, which :func:`truss.report.write_section` renders.
-SECTION_PROVIDERS: dict[str, str] = {
-    "statics": "truss.statics",
-    "dynamics": "truss.dynamics",
-    "asymptotics": "asymptotics",
-    "rod": "truss.rod",
-}
 
 #: Truss parameters shared by every section (dimensionless; see :mod:`truss.symbolic`).
 MODEL_DEFAULTS = {"beta": 0.110, "l0c": 0.655, "t_osc": 9.477}
@@ -71,7 +61,8 @@ class Scene:
         ``beta`` (bending-to-stretching ratio β, dimensionless), ``l0c`` (L0C, dimensionless),
         ``t_osc`` (the time unit of the paper's rates, in natural time units α√(k/m)·t).
     sections : dict
-        The (checked) tables of the enabled report sections as written, in report order.
+        The validated configurations of the enabled report sections (each table checked once,
+        its defaults filled), in report order (:data:`truss.sections.SECTIONS`).
     accuracy : truss.engine.Targets
         ``[scene] accuracy`` (relative target), ``[scene] verify``, the per-quantity
         ``[accuracy]`` table and ``[model] alpha``: what the engine (:mod:`truss.engine`)
@@ -84,6 +75,11 @@ class Scene:
     model: dict
     sections: dict = field(default_factory=dict)
     accuracy: Targets = field(default_factory=Targets)
+
+    @property
+    def context(self) -> Context:
+        """What every section of the scene is computed with (truss and accuracy targets)."""
+        return Context(self.model, self.accuracy)
 
 
 def shipped_scenes() -> dict[str, pathlib.Path]:
@@ -156,7 +152,7 @@ def load_scene(source: str | pathlib.Path = "default") -> Scene:
 
 
 def _validate(data: dict, path: pathlib.Path | None) -> Scene:
-    _check_keys(data, {"scene", "model", "accuracy", *SECTION_PROVIDERS}, "scene file")
+    _check_keys(data, {"scene", "model", "accuracy", *SECTIONS}, "scene file")
     head = data.get("scene", {})
     if not isinstance(head, dict):
         raise ParameterError("scene must be a table")
@@ -170,9 +166,9 @@ def _validate(data: dict, path: pathlib.Path | None) -> Scene:
     if not isinstance(description, str):
         raise ParameterError(f"scene.description must be a string (got {description!r})")
     model = _validate_model(data.get("model", {}))
-    accuracy = targets_from_scene(head, data.get("accuracy"), model["alpha"])
+    accuracy = targets_from_scene(head, data.get("accuracy"), model["alpha"], QUANTITIES)
     sections = {}
-    for key, module_name in SECTION_PROVIDERS.items():
+    for key, section in SECTIONS.items():
         table = data.get(key, {})
         if not isinstance(table, dict):
             raise ParameterError(f"{key} must be a table")
@@ -180,11 +176,10 @@ def _validate(data: dict, path: pathlib.Path | None) -> Scene:
         enabled = table.pop("enabled", True)
         if not isinstance(enabled, bool):
             raise ParameterError(f"{key}.enabled must be true or false (got {enabled!r})")
-        module = importlib.import_module(module_name)
         # a disabled section is checked too (unknown keys, types, ranges), but not run
-        module.validate_scene_section(table, key)
-        if enabled:  # the table as written: run_section validates it again, into the defaults
-            sections[key] = table
+        config = section.validate(table, key)
+        if enabled:
+            sections[key] = config
     return Scene(
         name=name,
         description=description,

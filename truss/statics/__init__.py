@@ -32,7 +32,6 @@ from ._closed_form import (
 from ._continuation import Branch, SpecialPoint, continue_branch
 from ._equilibrium import Equilibrium, Mode, accel, accel_jacobian, newton_equilibrium
 from ._models import MODELS, REDUCED_MODELS, coefficients, is_reduced, load, param_vector
-from ._section import StaticsStudy, critical_points_outcome, study, validate_scene_section
 
 __all__ = [
     "MODELS",
@@ -44,14 +43,12 @@ __all__ = [
     "Mode",
     "NoAsymmetricInstability",
     "SpecialPoint",
-    "StaticsStudy",
     "accel",
     "accel_jacobian",
     "branch",
     "calibrate",
     "coefficients",
     "continue_branch",
-    "critical_points_outcome",
     "critical_points",
     "equilibrium",
     "exact_critical_points",
@@ -66,8 +63,6 @@ __all__ = [
     "oscillation_periods",
     "param_vector",
     "pitchfork_closed_form",
-    "study",
     "symmetric_equilibria",
-    "validate_scene_section",
     "to_reduced",
 ]

@@ -10,6 +10,8 @@ import sys
 from functools import lru_cache
 from importlib import metadata
 
+from .._version import __version__
+
 __all__ = ["provenance", "now", "library_versions"]
 
 _LIBRARIES = ("numpy", "scipy", "xarray", "zarr", "tqdm", "sympy")
@@ -53,8 +55,6 @@ def git_revision() -> str:
 def provenance() -> dict:
     """What produced a store: versions of the toolkit, its git revision, the libraries, Python
     and the platform, and the creation time."""
-    from .. import __version__
-
     return {
         "vmtruss_version": __version__,
         "git_revision": git_revision(),

@@ -2,7 +2,7 @@
 
 The map (``truss/rod/validity.json``, written by ``python -m truss.rod validity``) compares
 each truss rung, calibrated to the rod, with the rod itself like for like over rate × δα̂ × γ
-(:doc:`rod_validity`). The engine does not add this error to a truss estimate (the map covers
+(:doc:`rod_validity`). The sections do not add this error to a truss estimate (the map covers
 few scenarios and its disagreements are the model's, not a smooth law); it reports it, per
 rung and quantity, so that a user can see where a truss answer stands for the arch.
 """
@@ -13,13 +13,13 @@ import functools
 
 import numpy as np
 
+from ..rod import load_validity
+
 __all__ = ["rod_agreement"]
 
 
 @functools.lru_cache(maxsize=1)
 def _rows() -> tuple:
-    from ..rod import load_validity
-
     return tuple(load_validity()["rows"])
 
 

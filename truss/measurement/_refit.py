@@ -1,4 +1,5 @@
-"""Writing the engine's measured data file (atomically, with provenance)."""
+"""``refit``: measure the error models and work-precision rows and write the engine's data file
+(atomically, with provenance)."""
 
 from __future__ import annotations
 
@@ -9,8 +10,12 @@ import pathlib
 import platform
 import tempfile
 
+import numpy
+import scipy
+
+from .._version import __version__
 from ..constants import BETA, L0C
-from ._error_models import DATA_FILE
+from ..engine import DATA_FILE
 from ._model_errors import measure_model_errors
 from ._workprecision import measure
 
@@ -19,11 +24,6 @@ __all__ = ["provenance", "write_error_models"]
 
 def provenance() -> dict:
     """Toolkit version, date and machine of a measurement."""
-    import numpy
-    import scipy
-
-    from .. import __version__
-
     return {
         "vmtruss_version": __version__,
         "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
@@ -49,7 +49,7 @@ def write_error_models(*, quick: bool = False, out=None, log=None) -> pathlib.Pa
             )
 
     data = {
-        "generator": "python -m truss.engine refit" + (" --quick" if quick else ""),
+        "generator": "python -m truss.measurement refit" + (" --quick" if quick else ""),
         "provenance": provenance(),
         "truss": {"beta": BETA, "l0c": L0C},
         **measure_model_errors(BETA, L0C),

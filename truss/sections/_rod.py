@@ -28,7 +28,7 @@ key               meaning                                          default
 ``validity_gammas`` precursor γ = θ_osc/δα of the map, in [0, 1e3]  [0.0, 1.0]
 ================  ===============================================  ====================
 
-:func:`study` runs the demonstration experiments and the truss-versus-rod check
+Its study runs the demonstration experiments and the truss-versus-rod check
 (:func:`truss.rod.check`) and returns a :class:`RodStudy`, which :mod:`truss.report` draws.
 """
 
@@ -37,6 +37,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from ..rod import ArchSpec, Protocol, check, run
 from ..validation import (
     ParameterError,
     as_choice,
@@ -44,11 +45,9 @@ from ..validation import (
     as_int_in_range,
     check_scene_types,
 )
-from ._check import check
-from ._model import ArchSpec, Protocol
-from ._run import run
+from ._base import Context, Section
 
-__all__ = ["DEFAULTS", "RodStudy", "study", "validate_scene_section"]
+__all__ = ["DEFAULTS", "SECTION", "RodStudy"]
 
 DEFAULTS = {
     "alpha": 0.1,
@@ -99,7 +98,7 @@ _CHOICES = {
 }
 
 
-def validate_scene_section(table: dict, prefix: str) -> dict:
+def _validate(table: dict, prefix: str) -> dict:
     """Check every key of the ``[rod]`` table and fill the defaults (see the module docstring)."""
     if not isinstance(table, dict):
         raise ParameterError(f"{prefix} must be a table (got {table!r})")
@@ -178,16 +177,16 @@ class RodStudy:
     check: dict
 
 
-def study(config: dict, model: dict | None = None) -> RodStudy:
+def _study(config: dict, context: Context) -> RodStudy:
     """Compute the rod section: the demonstration runs and the truss-versus-rod check.
 
     Parameters
     ----------
     config : dict
-        A validated ``[rod]`` table (:func:`validate_scene_section`).
-    model : dict, optional
-        The scene's ``[model]`` table; not used: the truss side of the check has
-        :func:`truss.rod.check`'s own truss parameters.
+        A validated ``[rod]`` table.
+    context : Context
+        The scene's context; not used: the truss side of the check has
+        :func:`truss.rod.check`'s own truss parameters (fitted to the rod).
     """
     arch = ArchSpec(alpha=config["alpha"], n_nodes=config["n_nodes"], dalpha=config["demo_dalpha"])
     demos = tuple(
@@ -215,3 +214,7 @@ def study(config: dict, model: dict | None = None) -> RodStudy:
         validity_gammas=config["validity_gammas"],
     )
     return RodStudy(arch=arch, demos=demos, check=out)
+
+
+#: The ``[rod]`` section.
+SECTION = Section("rod", _validate, _study)

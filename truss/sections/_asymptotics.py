@@ -1,6 +1,6 @@
 """The asymptotics section of the main job (``vmtruss run``): its scene table and computation.
 
-:func:`study` solves the critical equation for the scene's ``[asymptotics]`` table (c from the
+Its study solves the critical equation for the scene's ``[asymptotics]`` table (c from the
 truss's critical trajectory or the paper's value) and, if asked, compares it with the truss; it
 returns an :class:`AsymptoticsStudy`, which :mod:`truss.report` draws.
 """
@@ -8,12 +8,25 @@ returns an :class:`AsymptoticsStudy`, which :mod:`truss.report` draws.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-from truss.dynamics import PROTOCOLS, critical_rate_answer
-from truss.validation import (
+from asymptotics import (
+    CriticalEquation,
+    CriticalSolution,
+    Extremum,
+    compare_trajectory,
+    envelope,
+    growth_vs_gamma,
+    max_psi_vs_gamma,
+    maxima_vs_tau_i,
+    quadratic_f_error,
+    temporal_max,
+)
+
+from ..dynamics import PROTOCOLS, CriticalRate
+from ..engine import Outcome, answer
+from ..validation import (
     ParameterError,
     as_choice,
     as_in_range,
@@ -21,14 +34,9 @@ from truss.validation import (
     check_distinct,
     check_scene_types,
 )
-
-from ._maxima import Extremum, envelope, temporal_max
-from ._scaling import CriticalEquation
-from ._solution import CriticalSolution
-from ._study import max_psi_vs_gamma, maxima_vs_tau_i
-
-if TYPE_CHECKING:
-    from truss.dynamics import CriticalRate
+from ._base import Context, Section
+from ._dynamics import critical_rate_answer
+from ._quantities import CRITICAL_EQUATION
 
 __all__ = [
     "SCENE_DEFAULTS",
@@ -37,8 +45,6 @@ __all__ = [
     "LocalComparison",
     "Solutions",
     "TauIScan",
-    "study",
-    "validate_scene_section",
 ]
 
 #: Keys of the ``[asymptotics]`` scene table and their defaults.
@@ -60,7 +66,7 @@ SCENE_DEFAULTS = {
 }
 
 
-def validate_scene_section(table: dict, prefix: str) -> dict:
+def _validate(table: dict, prefix: str) -> dict:
     """Check every key of the ``[asymptotics]`` table and fill defaults.
 
     Raises :class:`~truss.ParameterError` naming ``prefix.key`` and the allowed range.
@@ -202,23 +208,19 @@ class AsymptoticsStudy:
     choices: tuple = ()
 
 
-def study(config: dict, model: dict, accuracy=None) -> AsymptoticsStudy:
+def _study(config: dict, context: Context) -> AsymptoticsStudy:
     """Compute the asymptotics section.
 
     Parameters
     ----------
     config : dict
-        A validated ``[asymptotics]`` table (:func:`validate_scene_section`).
-    model : dict
-        The scene's ``[model]`` table: ``beta``, ``l0c``, ``t_osc`` (see :mod:`truss.scenes`).
-    accuracy : truss.engine.Targets, optional
-        The scene's accuracy targets: the truss's critical rate (the source of c and κ) and the
-        closed-form maxima are obtained through the engine and listed in ``choices``.
+        A validated ``[asymptotics]`` table.
+    context : Context
+        The scene's truss (``beta``, ``l0c``, ``t_osc``) and accuracy targets: the truss's
+        critical rate (the source of c and κ) and the closed-form maxima are obtained through
+        the engine and listed in ``choices``.
     """
-    from truss.engine import Outcome, Targets, answer
-
-    accuracy = accuracy or Targets(alpha=model.get("alpha"))
-    truss = {k: float(model[k]) for k in ("beta", "l0c", "t_osc")}
+    accuracy, truss = context.accuracy, context.truss
     choices = []
     cr = None
     if config["c_source"] == "truss":
@@ -249,7 +251,7 @@ def study(config: dict, model: dict, accuracy=None) -> AsymptoticsStudy:
     conv = config["convention"]
     gam = np.asarray(config["gammas"], dtype=float)
     mg = max_psi_vs_gamma(c, gam, config["tau_i"], convention=conv, digits=digits, tau_end=tau_end)
-    outcome, ch = answer(accuracy.request("critical_equation", rtol=10.0**-digits), compute_maxima)
+    outcome, ch = answer(accuracy.request(CRITICAL_EQUATION, rtol=10.0**-digits), compute_maxima)
     sols = outcome.payload
     choices.append(ch)
     tau_i_scan = _tau_i_scan(c, config)
@@ -311,8 +313,6 @@ def _tau_i_scan(c: float, config: dict) -> TauIScan:
 
 
 def _truss_growth(cr, gam: np.ndarray, config: dict, truss: dict) -> dict:
-    from ._compare import growth_vs_gamma
-
     return growth_vs_gamma(
         cr,
         gam,
@@ -326,9 +326,11 @@ def _truss_growth(cr, gam: np.ndarray, config: dict, truss: dict) -> dict:
 
 
 def _local(cr, config: dict, truss: dict) -> LocalComparison:
-    from ._compare import compare_trajectory, quadratic_f_error
-
     b, l0c = truss["beta"], truss["l0c"]
     q = quadratic_f_error(cr, beta=b, l0c=l0c)
     tr = compare_trajectory(cr, dalpha=config["dalpha"], beta=b, l0c=l0c, digits=config["digits"])
     return LocalComparison(quadratic=q, trajectory=tr)
+
+
+#: The ``[asymptotics]`` section.
+SECTION = Section("asymptotics", _validate, _study)

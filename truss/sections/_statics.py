@@ -19,16 +19,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..engine import Outcome, answer
+from ..statics import critical_points, exact_critical_points
 from ..validation import ParameterError, as_choice
-from ._api import critical_points, exact_critical_points
+from ._base import Context, Section
+from ._quantities import CRITICAL_POINTS
 
-__all__ = ["StaticsStudy", "critical_points_outcome", "study", "validate_scene_section"]
+__all__ = ["SECTION", "StaticsStudy", "critical_points_outcome"]
 
 _LEVELS = ("closed-form", "exact")
 _KEYS = ("mu_c", "mu_star", "t_osc")
 
 
-def validate_scene_section(table: dict, prefix: str = "statics") -> dict:
+def _validate(table: dict, prefix: str = "statics") -> dict:
     """Check the ``[statics]`` table (``model_level`` only)."""
     if not isinstance(table, dict):
         raise ParameterError(f"{prefix} must be a table")
@@ -42,18 +45,21 @@ def validate_scene_section(table: dict, prefix: str = "statics") -> dict:
 
 
 def critical_points_outcome(attempt, subset, *, beta: float, l0c: float):
-    """The engine's ``compute`` for ``critical_points``: (μ_c, μ*, t_osc) on one rung."""
-    from ..engine import Outcome
+    """The engine's ``compute`` for ``critical_points``: (μ_c, μ*, t_osc) on one rung.
 
+    Its payload is ``(values, found)``: the dict of ``mu_c``, ``mu_star``, ``t_osc`` and the
+    object they were read from (:class:`truss.statics.CriticalPoints` on the closed forms,
+    :class:`truss.statics.ExactCriticalPoints` on the exact truss).
+    """
     if attempt.model == "closed-form":
-        cp = critical_points(beta=beta, l0c=l0c)
-        values = np.array([cp.mu_c, cp.mu_star, cp.t_osc])
+        found = critical_points(beta=beta, l0c=l0c)
+        values = np.array([found.mu_c, found.mu_star, found.t_osc])
         err = 1e-14 * np.abs(values)  # closed forms in float64
     else:
-        e = exact_critical_points(attempt.alpha, beta=beta, l0c=l0c)
-        values = np.array([e.mu_c, e.mu_star, e.t_osc])
-        err = e.tolerance * np.abs(values)
-    payload = dict(zip(_KEYS, values, strict=True))
+        found = exact_critical_points(attempt.alpha, beta=beta, l0c=l0c)
+        values = np.array([found.mu_c, found.mu_star, found.t_osc])
+        err = found.tolerance * np.abs(values)
+    payload = (dict(zip(_KEYS, values, strict=True)), found)
     if subset is not None:
         values, err = values[subset], err[subset]
     return Outcome(values=values, integration_error=err, payload=payload)
@@ -77,14 +83,16 @@ class StaticsStudy:
     choices: tuple
 
 
-def study(config: dict, model: dict, accuracy=None) -> StaticsStudy:
+def _study(config: dict, context: Context) -> StaticsStudy:
     """Compute the critical points with the rung the engine picks."""
-    from ..engine import Targets, answer
-
-    accuracy = accuracy or Targets(alpha=model.get("alpha"))
-    req = accuracy.request("critical_points", model=config["model_level"])
-    beta, l0c = float(model["beta"]), float(model["l0c"])
+    accuracy = context.accuracy
+    req = accuracy.request(CRITICAL_POINTS, model=config["model_level"])
+    beta, l0c = context.truss["beta"], context.truss["l0c"]
     outcome, choice = answer(
         req, lambda att, sub: critical_points_outcome(att, sub, beta=beta, l0c=l0c)
     )
-    return StaticsStudy(values=outcome.payload, alpha=accuracy.alpha, choices=(choice,))
+    return StaticsStudy(values=outcome.payload[0], alpha=accuracy.alpha, choices=(choice,))
+
+
+#: The ``[statics]`` section.
+SECTION = Section("statics", _validate, _study)

@@ -35,6 +35,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import statics
+from ..dynamics import (
+    CRITICAL_RATE_METHOD,
+    DEFAULT_WINDOW,
+    PROTOCOLS,
+    WINDOWS,
+    available_models,
+    critical_rate,
+)
+from ..engine import Outcome, answer
+from ..sweeps import sweep
 from ..validation import (
     RATE_RANGE_T_OSC,
     ParameterError,
@@ -44,17 +54,17 @@ from ..validation import (
     check_distinct,
     check_scene_types,
 )
-from ._critical import CRITICAL_RATE_METHOD, critical_rate
-from ._protocols import DEFAULT_WINDOW, PROTOCOLS, WINDOWS
+from ._base import Context, Section
+from ._quantities import AMPLIFICATION, CRITICAL_POINTS, CRITICAL_RATE
+from ._statics import critical_points_outcome
 
 __all__ = [
     "DEFAULTS",
+    "SECTION",
     "AmplificationCurve",
     "CriticalScan",
     "DynamicsStudy",
     "critical_rate_answer",
-    "study",
-    "validate_scene_section",
 ]
 
 DEFAULTS = {
@@ -74,8 +84,8 @@ DEFAULTS = {
     "quantities": ["critical_points", "critical_rate", "amplification"],
 }
 
-#: The quantities the section can compute (``quantities``), see :data:`truss.engine.QUANTITIES`.
-SECTION_QUANTITIES = ("critical_points", "critical_rate", "amplification")
+#: The quantities the section can compute (``quantities``), see :data:`truss.sections.QUANTITIES`.
+SECTION_QUANTITIES = tuple(q.name for q in (CRITICAL_POINTS, CRITICAL_RATE, AMPLIFICATION))
 
 
 def _as_list(prefix, key, value, check):
@@ -89,7 +99,7 @@ def _as_list(prefix, key, value, check):
     return check_distinct(f"{prefix}.{key}", out)
 
 
-def validate_scene_section(table: dict, prefix: str = "dynamics") -> dict:
+def _validate(table: dict, prefix: str = "dynamics") -> dict:
     """Check the ``[dynamics]`` table of a scene and fill the defaults.
 
     Raises
@@ -238,38 +248,36 @@ _TOL_AT_MU0 = {"rtol": 1e-11, "atol": 1e-13, "xtol": 1e-10}
 _TOL_SCAN = {"rtol": 1e-10, "atol": 1e-12, "xtol": 1e-9}
 
 
-def study(config: dict, model: dict, accuracy=None) -> DynamicsStudy:
+def _study(config: dict, context: Context) -> DynamicsStudy:
     """Compute the dynamics section: statics, critical rates and amplification curves.
 
     Parameters
     ----------
     config : dict
-        A validated ``[dynamics]`` table (:func:`validate_scene_section`).
-    model : dict
-        The scene's ``[model]`` table: ``beta``, ``l0c``, ``t_osc``, ``alpha`` (see
-        :mod:`truss.scenes`).
-    accuracy : truss.engine.Targets, optional
-        The scene's accuracy targets; each quantity (critical points, the adiabatic critical
-        rate, the amplification curves) is computed on the rung, method and tolerance the
-        engine picks for them (:mod:`truss.engine`), recorded in :attr:`DynamicsStudy.choices`.
+        A validated ``[dynamics]`` table.
+    context : Context
+        The scene's truss (``beta``, ``l0c``, ``t_osc``, ``alpha``) and accuracy targets; each
+        quantity (critical points, the adiabatic critical rate, the amplification curves) is
+        computed on the rung, method and tolerance the engine picks for it
+        (:mod:`truss.engine`), recorded in :attr:`DynamicsStudy.choices`.
     """
-    from ..engine import Targets, answer
-    from ..statics import critical_points_outcome
-
-    accuracy = accuracy or Targets(alpha=model.get("alpha"))
-    truss = {k: float(model[k]) for k in ("beta", "l0c", "t_osc")}
+    accuracy, truss = context.accuracy, context.truss
     fixed = config["_fixed"]
     choices = []
     wanted = config["quantities"]
+    cp = None
     if "critical_points" in wanted:
-        _, ch = answer(
-            accuracy.request("critical_points"),
+        outcome, ch = answer(
+            accuracy.request(CRITICAL_POINTS),
             lambda att, sub: critical_points_outcome(
                 att, sub, beta=truss["beta"], l0c=truss["l0c"]
             ),
         )
         choices.append(ch)
-    cp = statics.critical_points(beta=truss["beta"], l0c=truss["l0c"])
+        found = outcome.payload[1]
+        cp = found if isinstance(found, statics.CriticalPoints) else None
+    if cp is None:  # the reduced model's closed forms, which the section tabulates
+        cp = statics.critical_points(beta=truss["beta"], l0c=truss["l0c"])
     periods = statics.oscillation_periods(0.25, model="quartic", **truss)
     branches = tuple((da, _inverted_branch(da, truss)) for da in [0.0, *config["dalpha"]])
     critical, scans = {}, ()
@@ -293,7 +301,7 @@ def study(config: dict, model: dict, accuracy=None) -> DynamicsStudy:
     curves, method, level = (), None, fixed["model"]
     if "amplification" in wanted:
         req = accuracy.request(
-            "amplification",
+            AMPLIFICATION,
             model=fixed["model"],
             method=fixed["method"],
             rtol=fixed["rtol"],
@@ -338,7 +346,6 @@ def critical_rate_answer(accuracy, *, mu0: float, protocol: str, truss: dict, de
     -------
     (CriticalRate, truss.engine.Choice)
     """
-    from ..engine import Outcome, answer
 
     def compute(attempt, subset):
         rtol = attempt.rtol
@@ -356,7 +363,7 @@ def critical_rate_answer(accuracy, *, mu0: float, protocol: str, truss: dict, de
         )
 
     req = accuracy.request(
-        "critical_rate",
+        CRITICAL_RATE,
         paths=("scipy-DOP853",),
         method_label=CRITICAL_RATE_METHOD,
         default_rtol=default_rtol,
@@ -368,8 +375,6 @@ def critical_rate_answer(accuracy, *, mu0: float, protocol: str, truss: dict, de
 
 def _curves_outcome(attempt, subset, rates, config, truss):
     """The engine's ``compute`` of the amplification curves (flat points: curve-major)."""
-    from ..engine import Outcome
-
     method = attempt.method
     if method == "fast" and not _fast_ok("fast", attempt.model):
         method = "reference"
@@ -421,9 +426,7 @@ def _fast_ok(method: str, model_level: str) -> bool:
     if method == "reference":
         return False
     try:
-        from . import _fast
-
-        ok = model_level in _fast.available_models()
+        ok = model_level in available_models()
     except ParameterError:  # truss._odecore is not built: use the reference path
         ok = False
     if method == "fast" and not ok:
@@ -436,8 +439,6 @@ def _amplification(rates, dalpha, gamma, config, truss, method, attempt):
     psi_a0 = gamma * dalpha
     nph = config["nphase"] if psi_a0 > 0 else 1
     phases = np.linspace(0, 2 * np.pi, nph, endpoint=False)
-    from ..sweeps import sweep  # built on this package
-
     extra = {"alpha": attempt.alpha} if attempt.model == "exact" else {}
     if attempt.integrator is not None:
         extra["integrator"] = attempt.integrator
@@ -465,3 +466,7 @@ def _amplification(rates, dalpha, gamma, config, truss, method, attempt):
     rows = np.arange(len(rates))
     curve = AmplificationCurve(dalpha, gamma, psi_a0, phases, vals.max(axis=1), phases[best_i])
     return curve, errs[rows, best_i]
+
+
+#: The ``[dynamics]`` section.
+SECTION = Section("dynamics", _validate, _study)

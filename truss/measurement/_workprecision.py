@@ -31,6 +31,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from asymptotics import CriticalSolution, solve_dop853
+
+from .. import rod
+from ..dynamics import Experiment, simulate
+from ..validation import ParameterError
+
 __all__ = ["REFERENCE_EXPERIMENT", "Row", "measure", "PATHS"]
 
 #: The reference experiment of the truss paths (per t_osc; δα̂ = 1e-3, γ = 1, adiabatic start,
@@ -107,15 +113,11 @@ def _median_time(fn, repeats: int, budget: float = 2.0):
 
 
 def _experiment(model: str, **kw):
-    from ..dynamics import Experiment
-
     extra = {"alpha": EXACT_ALPHA} if model == "exact" else {}
     return Experiment(**REFERENCE_EXPERIMENT, model=model, error_estimate=False, **extra, **kw)
 
 
 def _truss_rows(models, tolerances, scipy_tolerances, repeats, progress) -> list[Row]:
-    from ..dynamics import simulate
-
     rows = []
     for model in models:
         base = _experiment(model)
@@ -151,8 +153,6 @@ def _truss_rows(models, tolerances, scipy_tolerances, repeats, progress) -> list
 
 
 def _asymptotic_rows(digit_list, ode_tolerances, repeats, progress) -> list[Row]:
-    from asymptotics import CriticalSolution, solve_dop853
-
     c, tau_i, n_grid = 0.3855, 4.0, 100
     taus = np.linspace(-tau_i, 4.0, n_grid)
     ref_sol = CriticalSolution(c, tau_i, digits=40)
@@ -182,8 +182,6 @@ def _asymptotic_rows(digit_list, ode_tolerances, repeats, progress) -> list[Row]
 
 
 def _rod_rows(meshes, steps, progress) -> list[Row]:
-    from .. import rod
-
     def theta_max(nodes, dt):
         arch = rod.ArchSpec(alpha=0.1, dalpha=1e-3, n_nodes=nodes)
         return rod.run(arch, rod.Protocol(mu0=0.35, rate=0.5, dt=dt)).theta_max
@@ -218,8 +216,6 @@ def measure(*, quick: bool = False, paths=None, progress=None) -> list[Row]:
     paths = set(PATHS if paths is None else paths)
     unknown = paths - set(PATHS)
     if unknown:
-        from ..validation import ParameterError
-
         raise ParameterError(
             f"paths must be among {', '.join(PATHS)} (got {', '.join(sorted(unknown))})"
         )

@@ -8,14 +8,16 @@
   ``C m**q`` in the linear model's own m = max|ψ_A| (what the engine knows after a linear run),
   over the rates where the linear model is used (``LINEAR_RATE_MAX``).
 
-Each fit is a :class:`~truss.engine._fits.PowerLaw` envelope of the measured points.
+Each fit is a :class:`~truss.engine.PowerLaw` envelope of the measured points.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ._fits import fit_power_law
+from .. import statics
+from ..dynamics import Experiment, simulate
+from ..engine import fit_power_law
 
 __all__ = ["ALPHAS", "LINEAR_RATE_MAX", "LINEAR_M_MAX", "measure_model_errors"]
 
@@ -51,16 +53,12 @@ REDUCTION_RATE_MAX = max(c["rate"] for c in _REDUCTION_CASES)
 
 
 def _critical_points_exact(alpha: float, beta: float, l0c: float) -> dict:
-    from .. import statics
-
     e = statics.exact_critical_points(alpha, beta=beta, l0c=l0c)
     return {"mu_c": e.mu_c, "mu_star": e.mu_star, "t_osc": e.t_osc}
 
 
 def _max_abs_psi_a(model: str, alpha, case: dict, beta: float, l0c: float) -> float:
     """max|ψ_A| of one adiabatic-start experiment on the compiled core at rtol 1e-11."""
-    from ..dynamics import Experiment, simulate
-
     exp = Experiment(
         **case,
         model=model,
@@ -77,8 +75,6 @@ def _max_abs_psi_a(model: str, alpha, case: dict, beta: float, l0c: float) -> fl
 
 
 def _reduction(beta: float, l0c: float) -> dict:
-    from .. import statics
-
     cp = statics.critical_points(beta=beta, l0c=l0c)
     reduced = {"mu_c": cp.mu_c, "mu_star": cp.mu_star, "t_osc": cp.t_osc}
     points = {k: [] for k in reduced}
