@@ -20,6 +20,8 @@ import math
 import numpy as np
 
 from truss.constants import BETA, L0C
+from truss.dynamics import phase_envelope, simulate
+from truss.statics import coefficients
 
 from ._maxima import phase_optimal_max
 from ._scaling import CriticalEquation
@@ -36,8 +38,6 @@ def natural_scale(cr) -> tuple[float, float]:
 
 
 def _coefficients(beta, l0c):
-    from truss.statics import coefficients
-
     return coefficients(beta, l0c)
 
 
@@ -58,8 +58,6 @@ def compare_trajectory(
     cr, *, gamma=0.0, dalpha=1e-3, phase=0.0, beta=BETA, l0c=L0C, digits=16, n=600
 ) -> dict:
     """ψ_A/δα̂ of the truss against the critical equation with the truss's initial data."""
-    from truss.dynamics import simulate
-
     eq = CriticalEquation.from_critical_rate(cr)
     s, ts = natural_scale(cr)
     res = simulate(
@@ -112,8 +110,6 @@ def growth_vs_gamma(
     cr, gammas, *, dalpha=1e-3, beta=BETA, l0c=L0C, nphase=12, digits=16, tau_end=None
 ) -> dict:
     """Phase-maximised max|ψ_A|/δα̂ of the truss and max ψ̃ of the critical equation vs γ."""
-    from truss.dynamics import phase_envelope, simulate
-
     eq = CriticalEquation.from_critical_rate(cr)
     s, ts = natural_scale(cr)
     tau_i = s * ts

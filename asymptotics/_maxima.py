@@ -12,9 +12,11 @@ from dataclasses import dataclass
 
 import mpmath as mp
 import numpy as np
+from scipy.optimize import minimize_scalar
 
 from truss.validation import as_finite, as_positive
 
+from . import _basis
 from ._ode import solve_dop853
 from ._solution import CriticalSolution
 
@@ -147,8 +149,6 @@ def phase_optimal_max(
     tau_i_hi = sqrt(tau_i_lo² + 4π). A scan with DOP853 is refined by a bounded scalar search on
     the closed form. Returns (tau_i, Extremum).
     """
-    from scipy.optimize import minimize_scalar
-
     lo = as_positive("tau_i", tau_i_lo)
     hi = math.sqrt(lo * lo + 4 * math.pi) if tau_i_hi is None else as_positive("tau_i_hi", tau_i_hi)
     gamma = as_finite("gamma", gamma)
@@ -183,8 +183,6 @@ def envelope(sol: CriticalSolution, taus):
     at the crests (the envelope); for τ ≪ −1 the same holds for E₋. Near the turning point τ = 0
     both are only bounds. Returns (E₋, E₊) as float64 arrays on ``taus``.
     """
-    from . import _basis
-
     taus = np.asarray(taus, dtype=float)
     out_p = np.empty_like(taus)
     out_m = np.empty_like(taus)

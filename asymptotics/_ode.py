@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import mpmath as mp
 import numpy as np
+from scipy.integrate import solve_ivp
 
 __all__ = ["rhs", "solve_mpmath", "solve_dop853"]
 
@@ -40,8 +41,6 @@ def solve_mpmath(c, tau0, y0, dy0, *, dps: int = 30):
 
 def solve_dop853(c, tau0, y0, dy0, tau_end, *, rtol: float = 1e-12, atol: float = 1e-14):
     """SciPy DOP853 from τ0 to ``tau_end``; returns the ``OdeResult`` with dense output."""
-    from scipy.integrate import solve_ivp
-
     res = solve_ivp(
         rhs,
         (float(tau0), float(tau_end)),

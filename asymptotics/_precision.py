@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import math
 
+import mpmath as mp
+
 from truss.validation import as_int_in_range
 
 __all__ = [
@@ -65,8 +67,6 @@ def confirm(compute, digits: int, *, extra: int = 10, what: str = "result"):
     value, discrepancy
         The higher-precision value and the largest observed relative difference (float).
     """
-    import mpmath as mp
-
     lo = compute(digits)
     hi = compute(digits + extra)
     lo_t = lo if isinstance(lo, tuple | list) else (lo,)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from truss.dynamics import critical_rate
 from truss.validation import as_choice, as_positive
 
 from ._constants import PAPER_VALUES
@@ -89,8 +90,6 @@ class CriticalEquation:
         """Compute the critical trajectory with :func:`truss.dynamics.critical_rate` (kwargs
         are passed on; its default is the protocol-free ``"adiabatic"`` start) and build the
         critical equation from it."""
-        from truss.dynamics import critical_rate
-
         return cls.from_critical_rate(critical_rate(**kwargs))
 
     @property

@@ -27,6 +27,7 @@ import numpy as np
 from truss.validation import TAU_I_MAX, ParameterError, as_choice, as_finite, as_positive
 
 from . import _basis
+from ._ode import solve_mpmath
 from ._precision import check_digits, working_dps
 from ._scaling import CriticalEquation
 
@@ -267,8 +268,6 @@ class CriticalSolution:
                 float(self.value(which, t, gamma=g, derivative=derivative)) for t in taus.ravel()
             ]
             return np.array(flat).reshape(taus.shape)
-        from ._ode import solve_mpmath
-
         if taus.size and taus.min() < -self.tau_i:
             raise ParameterError(f"taus must be >= -tau_i = {-self.tau_i:g} for method='ode'")
         wd, wo = {"phi_da": (1, 0), "phi_osc": (0, 1), "psi": (1, g)}[which]

@@ -97,6 +97,7 @@ def test_docs_build_offline_without_broken_links(built_site, source_root):
 def test_generated_references_are_complete(built_site):
     out, _ = built_site
     import truss
+    from truss.scenes import load_scene
     from truss.sections import SECTIONS
 
     cli = _text(out / "cli.html")
@@ -107,7 +108,7 @@ def test_generated_references_are_complete(built_site):
     assert "--rate" in cli and "|dmu/dt|" in cli
     scenes = (out / "scenes.html").read_text(encoding="utf-8")
     for section in SECTIONS:
-        for key in truss.load_scene("default").sections.get(section, {}):
+        for key in load_scene("default").sections.get(section, {}):
             assert (
                 f'<code class="docutils literal notranslate"><span class="pre">{key}</span>'
                 in scenes

@@ -1,27 +1,28 @@
 """vmtruss: the double-mass von Mises truss for the snap-through of an imperfectly clamped arch.
 
-Sub-packages (each re-exports its public API):
+The packages, in layers from the bottom up (a module imports only from its own layer or below):
 
-``truss.symbolic``
-    SymPy derivation of the exact truss and its small-clamp-angle expansion (imports SymPy).
-``truss.codegen``
-    Generation of the numerical code of each model level; :func:`load_model`.
-``truss.statics``
-    Equilibria, stability, the pitchfork μ_c and the fold μ*, continuation, small oscillations.
-``truss.dynamics``
-    Unloading experiments (reference and compiled paths) and the critical unloading rate.
-``truss.sweeps``
-    Grids over rate, imperfection, precursor amplitude and phase, as labelled xarray datasets.
-``truss.rod``
-    The discrete-elastic-rod model of the arch and the truss-versus-rod check.
-``truss.scenes``
-    TOML scene files of the main job (``vmtruss run``).
-``truss.report``
-    Rendering of computed results: figures, CSV tables, the Markdown report (imports matplotlib).
-``truss.constants``
-    The paper's named constants (``T_OSC = 9.477``, ``T_STAR = 0.108``, β, L0C, μ_c, μ*).
-``truss.validation``
-    Parameter checks shared by the API, the CLI and scene files (:class:`ParameterError`).
+1. ``truss.constants``, ``truss.validation`` — the paper's named constants (``T_OSC = 9.477``,
+   ``T_STAR = 0.108``, β, L0C, μ_c, μ*) and the parameter checks shared by the API, the CLI and
+   scene files (:class:`ParameterError`).
+2. ``truss.symbolic`` — SymPy derivation of the exact truss and its small-clamp-angle
+   expansion (imports SymPy).
+3. ``truss.codegen`` — generation of the numerical code of each model level, and access to it
+   (:func:`load_model`).
+4. ``truss.statics`` — equilibria, stability, the pitchfork μ_c and the fold μ*, continuation,
+   small oscillations.
+5. ``truss.dynamics`` — unloading experiments (reference and compiled paths) and the critical
+   unloading rate.
+6. ``asymptotics`` (top-level), ``truss.rod``, ``truss.sweeps`` — the critical
+   parabolic-cylinder equation; the discrete-elastic-rod model of the arch and the
+   truss-versus-rod check; grids over rate, imperfection, precursor and phase.
+7. ``truss.engine`` — the model ladder and the engine that picks a rung for an accuracy
+   target (pure: it imports none of the above).
+8. ``truss.sections``, ``truss.measurement`` — the sections of the main job and the quantities
+   they ask the engine for; the offline measurement of the engine's error models.
+   ``truss.scenes`` — TOML scene files of the main job.
+9. ``truss.report`` — rendering of computed results: figures, CSV tables, the Markdown report
+   (imports matplotlib); ``truss.job`` — the main job; ``truss.cli`` — ``vmtruss``.
 
 One :class:`Experiment` (``truss.Experiment``, frozen, with ``replace(...)``) describes an
 unloading experiment and is carried through ``simulate``, ``critical_rate``, ``phase_envelope``,
@@ -29,13 +30,13 @@ unloading experiment and is carried through ``simulate``, ``critical_rate``, ``p
 
 Conventions: natural time ``t̂ = α√(k/m)·t``; the paper's time ``t̃ = t̂/t_osc``; rates say their
 unit (``time_unit="t_osc"`` or ``"natural"``); angles are multiples of the clamp angle α.
-``import truss`` does not import SymPy.
+``import truss`` loads the science core only (none of SymPy, matplotlib, xarray, Dask, zarr,
+h5py).
 """
 
 from ._version import __version__
 from .codegen import load_model
 from .dynamics import Experiment, critical_rate, phase_envelope, simulate
-from .scenes import load_scene
 from .statics import critical_points, equilibrium
 from .validation import ParameterError
 
@@ -47,7 +48,6 @@ __all__ = [
     "critical_rate",
     "equilibrium",
     "load_model",
-    "load_scene",
     "phase_envelope",
     "simulate",
 ]

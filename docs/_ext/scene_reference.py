@@ -3,7 +3,7 @@
 For every table of a scene (``[scene]``, ``[model]`` and each report section of
 :data:`truss.sections.SECTIONS`) it lists each key with its default (what the section's
 ``validate({})`` fills in, or :data:`truss.scenes.MODEL_DEFAULTS`) and the rule the
-code enforces, taken from the :class:`truss.ParameterError` that :func:`truss.load_scene` raises
+code enforces, taken from the :class:`truss.ParameterError` that :func:`truss.scenes.load_scene` raises
 when the key is given a value out of range: the table cannot drift from the validation.
 """
 
@@ -39,7 +39,8 @@ def _toml(value) -> str:
 
 def _rule(section: str, key: str, default) -> str:
     """The messages of the bad values that the scene loader refuses (the first two kinds)."""
-    from truss import ParameterError, load_scene
+    from truss import ParameterError
+    from truss.scenes import load_scene
 
     found: list[str] = []
     with tempfile.TemporaryDirectory() as tmp:

@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import importlib
 
+from ..validation import as_choice
+
 __all__ = ["MODEL_NAMES", "load_model", "load_coefficients", "generate", "check"]
 
 MODEL_NAMES = ("linear", "quartic", "exact")
@@ -35,8 +37,6 @@ def load_model(name: str):
     energies in units of k l0² α⁴); ``exact`` also has ``to_reduced``, ``from_reduced`` and
     ``from_widths``.
     """
-    from ..validation import as_choice
-
     as_choice("model", name, MODEL_NAMES)
     return importlib.import_module(f"truss._generated.{name}")
 
@@ -48,13 +48,13 @@ def load_coefficients():
 
 def generate(root=None, *, cache: bool = True):
     """Regenerate every generated file (source tree, or ``root``); returns the changed paths."""
-    from ._generate import write_files
+    from ._generate import write_files  # lazy: regenerating imports SymPy
 
     return write_files(root, cache=cache)
 
 
 def check(root=None, *, cache: bool = True) -> list[str]:
     """Relative paths of generated files that are missing or differ from a fresh generation."""
-    from ._generate import check_files
+    from ._generate import check_files  # lazy: regenerating imports SymPy
 
     return check_files(root, cache=cache)

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from . import check, generate
+
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m truss.codegen", description=__doc__)
@@ -12,8 +14,6 @@ def main(argv=None) -> int:
     parser.add_argument("--root", default=None, help="source tree root (default: this checkout)")
     parser.add_argument("--no-cache", action="store_true", help="derive without the disk cache")
     args = parser.parse_args(argv)
-    from . import check, generate
-
     if args.check:
         stale = check(args.root, cache=not args.no_cache)
         for rel in stale:

@@ -111,7 +111,7 @@ def input_hash() -> str:
 
 def model_specs(cache: bool = True) -> dict:
     """ModelSpec for each of ``MODEL_NAMES`` plus the coefficient expressions."""
-    from ..symbolic import derive
+    from ..symbolic import derive  # lazy: the symbolic layer imports SymPy
 
     red = derive("reduced", cache=cache)
     exa = derive("exact", cache=cache)

@@ -22,6 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+from .. import statics
+from .._display import block, number, per_time
 from ..validation import (
     RATE_RANGE_T_OSC,
     ParameterError,
@@ -117,8 +119,6 @@ class CriticalRate:
     free_oscillation: float | None
 
     def __repr__(self) -> str:
-        from .._display import block, number, per_time
-
         unit = self.time_unit if self.time_unit == "t_osc" else "natural time"
         roots = len(self.rate_all)
         return block(
@@ -442,8 +442,6 @@ def _roots_of_scan(m, scan: Scan, xtol: float, exp: Experiment | None = None) ->
         scale, unit = (1.0, "natural time") if exp is None else (exp.unit_scale, exp.time_unit)
         hint = "pass rate_range"
         if exp is not None and np.all(scan.min_f < 0):
-            from .. import statics
-
             mu_loss, loss = statics.loss_of_inverted_state(exp.coefficients)
             what = "mu_c" if loss == "pitchfork" else "mu*"
             hint = (

@@ -2,7 +2,8 @@
 
 The data file ``truss/engine/data/error_models.json`` is written by
 ``python -m truss.measurement refit`` (see :mod:`truss.measurement._model_errors` and
-:mod:`truss.measurement._workprecision`): the reduction and linearisation errors at the paper's truss
+:mod:`truss.measurement._workprecision`): the reduction and linearisation errors at the paper's
+truss
 (β = 0.110, L0C = 0.655) and the work-precision rows of every integration path. Its provenance
 (toolkit version, date, machine) is kept in the file.
 """

@@ -1,4 +1,5 @@
-"""Figures, tables and summary of the asymptotics section (:class:`truss.sections.AsymptoticsStudy`).
+"""Figures, tables and summary of the asymptotics section
+(:class:`truss.sections.AsymptoticsStudy`).
 
 Files (prefix ``asymptotics_``): ``solutions.png`` (φ_δα̂, φ_osc, ψ̃ for several γ),
 ``max_vs_gamma.png`` + ``gamma.csv`` (phase-optimal max ψ̃ vs γ, truss if compared),

@@ -327,7 +327,7 @@ def write_html(path, summary: dict) -> str:
     (docutils' ``html5`` writer; figures referenced by their file names, so the page belongs
     in the results folder). A markup problem shows in the page as a docutils system message
     (``report_level`` 2), never as a failed run. Returns the file name."""
-    from docutils.core import publish_string
+    from docutils.core import publish_string  # lazy: only the HTML report needs docutils
 
     path = pathlib.Path(path)
     rst = to_rst(report_blocks(summary))

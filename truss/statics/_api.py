@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import fsolve
 
 from ..constants import BETA, L0C, MU_C, MU_STAR, T_OSC
 from ..validation import (
@@ -455,8 +456,6 @@ def calibrate(
     RuntimeError
         If the solve does not converge to 1e-12.
     """
-    from scipy.optimize import fsolve
-
     mu_c = as_positive("mu_c", mu_c)
     mu_star = as_positive("mu_star", mu_star)
     try:

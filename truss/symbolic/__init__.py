@@ -14,6 +14,7 @@ import sympy as sp
 
 from . import _symbols as symbols
 from ._derive import Derivation, derive
+from ._expansion import expanded_energy as _expanded_energy
 from ._expansion import paper_form
 from ._geometry import exact_energy, geometry
 from ._geometry import exact_energy_masses as exact_energy_scaled
@@ -45,9 +46,7 @@ def exact_lagrangian():
 def expanded_energy(convention: str = "code"):
     """The O(α⁴) energy Ũ(ψ_S, ψ_A, W_S, W_A; μ, δα̂, β, L0C), units of k l0² α⁴ (cached)."""
     if convention != "code":
-        from ._expansion import expanded_energy as _e
-
-        return _e(convention)
+        return _expanded_energy(convention)
     return derive("reduced")["expanded_energy"]
 
 

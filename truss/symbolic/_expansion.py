@@ -23,6 +23,7 @@ import sympy as sp
 
 from . import _series as S
 from ._symbols import (
+    COEFFICIENT_SYMBOLS,
     L0C,
     W_A,
     W_S,
@@ -206,8 +207,6 @@ def paper_form(table: dict | None = None, convention: str = "code"):
 
     With ``table`` (from :func:`coefficient_table`) the symbols are replaced by their values.
     """
-    from ._symbols import COEFFICIENT_SYMBOLS
-
     s = _sign(convention)
     t = {c.name: c for c in COEFFICIENT_SYMBOLS} if table is None else table
     return (
