@@ -64,12 +64,18 @@ def _doc_list(names, indent="    "):
 
 
 def python_module(spec: ModelSpec, digest: str, extras: dict | None = None) -> str:
+    """The text of the generated Python module of ``spec`` (deterministic)."""
     states, params = _names(spec.states), _names(spec.params)
-    n, p = len(states), len(params)
-    sig = ", ".join(params)
-    unpack = f"    {', '.join(states)}{',' if n == 1 else ''} = y"
-    py, npy = python_printer(), numpy_printer()
-    out = [
+    out = _py_header(spec, digest, states, params, extras)
+    out += _py_rhs_and_jac(spec, states, params)
+    out += _py_energies(spec, states, params)
+    out += _py_extras(extras)
+    return "\n".join(out).rstrip() + "\n"
+
+
+def _py_header(spec: ModelSpec, digest: str, states, params, extras) -> list[str]:
+    """Module docstring, imports, ``__all__`` and the constants."""
+    return [
         f'"""{spec.summary}',
         "",
         f"{HEADER_LINE} Input hash: {digest}",
@@ -99,11 +105,18 @@ def python_module(spec: ModelSpec, digest: str, extras: dict | None = None) -> s
         f'NAME = "{spec.name}"',
         f"STATES = ({', '.join(repr(s) for s in states)},)",
         f"PARAMS = ({', '.join(repr(s) for s in params)},)",
-        f"NSTATE = {n}",
-        f"NPARAM = {p}",
+        f"NSTATE = {len(states)}",
+        f"NPARAM = {len(params)}",
         f'INPUT_HASH = "{digest}"',
         "",
     ]
+
+
+def _py_rhs_and_jac(spec: ModelSpec, states, params) -> list[str]:
+    """``rhs(t, y, *params)`` and ``jac(t, y, *params)`` (scalar arguments)."""
+    n, sig = len(states), ", ".join(params)
+    unpack = f"    {', '.join(states)}{',' if n == 1 else ''} = y"
+    py = python_printer()
     param_doc = [
         "    t : float",
         "        Natural time t^ (unused: the parameters, μ included, are given by the caller).",
@@ -112,9 +125,8 @@ def python_module(spec: ModelSpec, digest: str, extras: dict | None = None) -> s
         f"    {sig} : float",
         "        Parameters, see the module docstring.",
     ]
-    # rhs
     lines, res = _py_body(spec.rhs, py, local_defs=spec.locals)
-    out += [
+    out = [
         "",
         f"def rhs(t, y, {sig}):",
         '    """Right-hand side dy/dt^ of the first-order system (natural time t^).',
@@ -134,7 +146,7 @@ def python_module(spec: ModelSpec, digest: str, extras: dict | None = None) -> s
     ]
     lines, res = _py_body(spec.jac, py, local_defs=spec.locals)
     rows = [", ".join(res[i * n : (i + 1) * n]) for i in range(n)]
-    out += [
+    return out + [
         "",
         f"def jac(t, y, {sig}):",
         '    """Jacobian d(rhs)/dy, row-major: ``J[i, j] = d rhs[i] / d y[j]``.',
@@ -154,6 +166,11 @@ def python_module(spec: ModelSpec, digest: str, extras: dict | None = None) -> s
         "    ], dtype=float)",
         "",
     ]
+
+
+def _py_energies(spec: ModelSpec, states, params) -> list[str]:
+    """``potential(y, *params)`` and ``kinetic(y, *params)`` (NumPy, array ``y``)."""
+    npy, sig, out = numpy_printer(), ", ".join(params), []
     for fname, expr, what in (
         ("potential", spec.potential, "Elastic (potential) energy"),
         ("kinetic", spec.kinetic, "Kinetic energy (velocities d/dt^)"),
@@ -171,6 +188,12 @@ def python_module(spec: ModelSpec, digest: str, extras: dict | None = None) -> s
             f"    return {res[0]}",
             "",
         ]
+    return out
+
+
+def _py_extras(extras: dict | None) -> list[str]:
+    """The model's extra functions (coordinate maps of the exact truss)."""
+    npy, out = numpy_printer(), []
     for fname, (args, exprs, doc, ret) in (extras or {}).items():
         lines, res = _py_body(exprs, npy)
         first, *rest = args
@@ -187,7 +210,7 @@ def python_module(spec: ModelSpec, digest: str, extras: dict | None = None) -> s
             f"    return numpy.array([{', '.join(res)}])",
             "",
         ]
-    return "\n".join(out).rstrip() + "\n"
+    return out
 
 
 def _cxx_body(exprs, target, indent="  ", local_defs=()):
