@@ -10,9 +10,12 @@ repository root, which puts the unbuilt source tree first on ``sys.path``) stops
 collecting anything, with one message naming the missing extension and how to build it.
 """
 
+import contextlib
+import faulthandler
 import importlib
 import os
 import pathlib
+import signal
 import sys
 import tempfile
 
@@ -41,10 +44,55 @@ os.environ.setdefault(
     "HYPOTHESIS_STORAGE_DIRECTORY", tempfile.mkdtemp(prefix="vmtruss-test-hypothesis-")
 )
 
-# Keep hypothesis runs bounded and reproducible in CI.
+# Keep hypothesis runs bounded and reproducible in CI. No profile has a per-example deadline:
+# the time an example takes depends on the load of the machine, not on the code (every
+# ``@settings`` of the suite says ``deadline=None`` as well, so that no file relies on this).
 settings.register_profile("ci", max_examples=50, deadline=None, derandomize=True)
 settings.register_profile("dev", max_examples=50, deadline=None)
 settings.load_profile("ci" if os.environ.get("CI") else "dev")
+
+#: The suite's hang guard (seconds): the timeout of each subprocess a test starts and of each
+#: in-process case guarded by :func:`hang_guard`. Far above what a correct run takes even on a
+#: machine ten times busier than a quiet one; reaching it means a hang, never slowness. No test
+#: compares a wall time with a number otherwise. (The test modules repeat the value: with
+#: ``--import-mode=importlib`` they cannot import this file.)
+HANG_TIMEOUT = 600.0
+
+
+class Hang(BaseException):
+    """Raised by :func:`hang_guard` when the guarded code is still running after the timeout
+    (a ``BaseException``, so that no ``except Exception`` of the code under test swallows it)."""
+
+
+@contextlib.contextmanager
+def _hang_guard(seconds: float = HANG_TIMEOUT):
+    """Interrupt the code inside after ``seconds``: a test that hangs fails instead of running
+    forever. Python code is interrupted by SIGALRM (the test fails with :class:`Hang`); code stuck
+    in a compiled extension, which never returns to the interpreter, makes faulthandler print
+    every thread's traceback and end the session a minute later."""
+    alarm = hasattr(signal, "setitimer") and hasattr(signal, "SIGALRM")
+    if alarm:
+
+        def expired(signum, frame):
+            raise Hang(f"still running after {seconds:g} s: a hang (see tests/conftest.py)")
+
+        previous = signal.signal(signal.SIGALRM, expired)
+        signal.setitimer(signal.ITIMER_REAL, seconds)
+    faulthandler.dump_traceback_later(seconds + 60, exit=True)
+    try:
+        yield
+    finally:
+        faulthandler.cancel_dump_traceback_later()
+        if alarm:
+            signal.setitimer(signal.ITIMER_REAL, 0)
+            signal.signal(signal.SIGALRM, previous)
+
+
+@pytest.fixture
+def hang_guard():
+    """Run the test under :func:`_hang_guard` (use it with ``pytest.mark.usefixtures``)."""
+    with _hang_guard():
+        yield
 
 
 def extension_problems() -> list[tuple[str, ImportError]]:

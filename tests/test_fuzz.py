@@ -2,16 +2,18 @@
 
 Hypothesis draws, for one parameter at a time, finite, huge, tiny, non-finite and wrong-typed
 values; the call must either return finite headline numbers or raise
-:class:`truss.ParameterError` whose message names the parameter, within a wall-time guard (a
-hang guard, not a performance assertion). Through the CLI the same values must give exit
-status 0 or 2 and never a traceback.
+:class:`truss.ParameterError` whose message names the parameter. Through the CLI the same values
+must give exit status 0 or 2 and never a traceback.
+
+No wall time is measured: each test runs under the suite's hang guard (``hang_guard`` in
+tests/conftest.py, which interrupts a test still running after 600 s), and hypothesis has no
+per-example deadline (``deadline=None`` below and in every profile).
 """
 
 from __future__ import annotations
 
 import math
 import pathlib
-import time
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -20,8 +22,7 @@ from hypothesis import strategies as st
 from truss import ParameterError, dynamics
 from truss.cli import main
 
-#: Wall time one example may take before it counts as a hang (seconds).
-HANG_GUARD = 60.0
+pytestmark = pytest.mark.usefixtures("hang_guard")
 
 SPECIAL = [0.0, -0.0, 1e-320, -1e-320, 1e308, -1e308, math.inf, -math.inf, math.nan, 1.0, -1.0]
 
@@ -54,7 +55,6 @@ def _check_simulate(name, value):
     kw = {"rate": 0.2, "method": "fast", "error_estimate": False, name: value}
     if name == "t_ramp":
         kw["protocol"] = "ramp"
-    start = time.perf_counter()
     try:
         res = dynamics.simulate(**kw)
     except ParameterError as exc:
@@ -63,11 +63,10 @@ def _check_simulate(name, value):
         assert math.isfinite(res.max_abs_psi_a), (name, value)
         if res.t_snap is not None:
             assert math.isfinite(res.t_snap) and math.isfinite(res.mu_snap), (name, value)
-    assert time.perf_counter() - start < HANG_GUARD, (name, value)
 
 
 @pytest.mark.parametrize("name", list(PARAMETERS))
-@settings(max_examples=12, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(value=values)
 def test_simulate_answers_or_names_the_parameter(name, value):
     _check_simulate(name, value)
@@ -86,13 +85,13 @@ CLI_OPTIONS = {
 @pytest.mark.parametrize("option", list(CLI_OPTIONS))
 @settings(
     max_examples=8,
+    deadline=None,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
 )
 @given(value=st.one_of(st.sampled_from(SPECIAL), st.floats(), st.text(max_size=4)))
 def test_cli_exits_cleanly_whatever_the_value(option, value, capsys):
     base = CLI_OPTIONS[option]
     argv = [*base, f"{option}={value}", "--json"]
-    start = time.perf_counter()
     status = _run(argv)
     out, err = capsys.readouterr()
     assert status in (0, 2), (argv, status, err)
@@ -100,7 +99,6 @@ def test_cli_exits_cleanly_whatever_the_value(option, value, capsys):
     assert not any(pathlib.Path.cwd().iterdir()), argv  # no file written, whatever happened
     if status == 2:
         assert option in err, (argv, err)
-    assert time.perf_counter() - start < HANG_GUARD, argv
 
 
 def _run(argv):

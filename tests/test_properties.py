@@ -41,7 +41,7 @@ def _run(rate, **kw):
     return simulate(rate, rtol=RTOL, atol=ATOL, **kw)
 
 
-@settings(max_examples=10)
+@settings(max_examples=10, deadline=None)
 @given(rate=rates, dalpha=dalphas, k=st.floats(0.1, 10.0), method=methods)
 def test_linear_model_is_linear_in_dalpha(rate, dalpha, k, method):
     m1 = _run(rate, dalpha=dalpha, model="linear", method=method).max_abs_psi_a
@@ -50,7 +50,7 @@ def test_linear_model_is_linear_in_dalpha(rate, dalpha, k, method):
     assert _err(mk, k * m1) < BUDGET
 
 
-@settings(max_examples=10)
+@settings(max_examples=10, deadline=None)
 @given(rate=rates, psi_a0=dalphas, k=st.floats(0.1, 10.0), phase=phases, method=methods)
 def test_linear_model_is_linear_in_the_precursor(rate, psi_a0, k, phase, method):
     kw = dict(model="linear", method=method, phase=phase)
@@ -59,7 +59,7 @@ def test_linear_model_is_linear_in_the_precursor(rate, psi_a0, k, phase, method)
     assert _err(mk, k * m1) < BUDGET
 
 
-@settings(max_examples=10)
+@settings(max_examples=10, deadline=None)
 @given(rate=rates, dalpha=dalphas, model=st.sampled_from(["linear", "quartic"]), method=methods)
 def test_mirror_symmetry_flips_psi_a(rate, dalpha, model, method):
     a = _run(rate, dalpha=dalpha, model=model, method=method)
@@ -73,7 +73,7 @@ def test_mirror_symmetry_flips_psi_a(rate, dalpha, model, method):
     np.testing.assert_allclose(b.psi[0], a.psi[0], rtol=0, atol=1e-12)
 
 
-@settings(max_examples=10)
+@settings(max_examples=10, deadline=None)
 @given(rate=rates, psi_a0=dalphas, phase=phases, method=methods)
 def test_precursor_phase_is_an_angle(rate, psi_a0, phase, method):
     # φ and φ + 2π are the same precursor; without an imperfection φ + π mirrors it
@@ -83,7 +83,7 @@ def test_precursor_phase_is_an_angle(rate, psi_a0, phase, method):
     assert _err(_run(rate, phase=phase + math.pi, **kw).max_abs_psi_a, m) < BUDGET
 
 
-@settings(max_examples=10)
+@settings(max_examples=10, deadline=None)
 @given(
     rate=rates,
     t_osc=st.floats(1.0, 20.0),

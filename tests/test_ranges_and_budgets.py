@@ -1,12 +1,12 @@
 """Physical parameter ranges and computation budgets: every case of the fuzz corpus either
-computes a finite result or raises ParameterError naming the parameter, within seconds.
+computes a finite result or raises ParameterError naming the parameter.
 
-The time limit of each case (``HANG_GUARD``) only guards against hangs; it is not a
-performance assertion.
+No wall time is measured: each test runs under the suite's hang guard (``hang_guard`` in
+tests/conftest.py, which interrupts a test still running after 600 s); how long a case takes
+depends on the load of the machine and is not asserted.
 """
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -16,34 +16,23 @@ from truss.cli import main
 from truss.dynamics import Experiment, critical_rate, simulate
 from truss.scenes import load_scene
 
-HANG_GUARD = 20.0  # seconds
-
-
-def _timed(fn):
-    t0 = time.perf_counter()
-    out = fn()
-    assert time.perf_counter() - t0 < HANG_GUARD
-    return out
+pytestmark = pytest.mark.usefixtures("hang_guard")
 
 
 def _raises(name, fn):
-    """``fn()`` raises ParameterError whose message names ``name``, before HANG_GUARD."""
-    t0 = time.perf_counter()
+    """``fn()`` raises ParameterError whose message names ``name``."""
     with pytest.raises(ParameterError) as info:
         fn()
-    assert time.perf_counter() - t0 < HANG_GUARD
     assert name in str(info.value), str(info.value)
     return str(info.value)
 
 
 def _cli_error(capsys, argv):
     """Run the CLI; return its one-line error (it must fail without a traceback)."""
-    t0 = time.perf_counter()
     try:
         code = main(argv)
     except SystemExit as exc:
         code = exc.code
-    assert time.perf_counter() - t0 < HANG_GUARD
     assert code not in (0, None)
     err = capsys.readouterr().err.strip()
     assert "Traceback" not in err
@@ -85,11 +74,9 @@ def test_rate_range_in_natural_time_follows_t_osc():
 
 
 def test_in_range_extremes_compute_finite_results():
-    fast = _timed(lambda: simulate(1e3, dalpha=1e-3, error_estimate=False))
+    fast = simulate(1e3, dalpha=1e-3, error_estimate=False)
     assert math.isfinite(fast.max_abs_psi_a)
-    corner = _timed(
-        lambda: simulate(0.05, beta=1.0, l0c=0.05, mu0=2.0, dalpha=0.5, psi_a0=10, method="fast")
-    )
+    corner = simulate(0.05, beta=1.0, l0c=0.05, mu0=2.0, dalpha=0.5, psi_a0=10, method="fast")
     assert math.isfinite(corner.max_abs_psi_a)
 
 
@@ -136,7 +123,7 @@ def test_critical_rate_arguments(kwargs, name):
 def test_critical_rate_close_to_mu_c():
     # the protocol-free rate computes; the slow-manifold start finds f < 0 at every rate of the
     # default search range, and says that mu0 is too close to mu_c
-    cr = _timed(lambda: critical_rate(mu0=0.2494))
+    cr = critical_rate(mu0=0.2494)
     assert math.isfinite(cr.rate) and cr.rate > 0
     msg = _raises("mu0", lambda: critical_rate(mu0=0.2494, protocol="slow-manifold"))
     assert "mu_c" in msg and "too close" in msg
@@ -149,7 +136,7 @@ def test_reference_integration_budget(monkeypatch):
     monkeypatch.setattr(_reference, "RHS_BUDGET_BASE", 50)
     monkeypatch.setattr(_reference, "RHS_BUDGET_PER_TIME", 0.0)
     with pytest.raises(RuntimeError, match="budget") as info:
-        _timed(lambda: simulate(0.05, dalpha=1e-3, error_estimate=False))
+        simulate(0.05, dalpha=1e-3, error_estimate=False)
     assert "\n" not in str(info.value)
 
 
@@ -169,9 +156,9 @@ def test_rod_coarse_mesh_names_n_nodes():
     _raises("n_nodes", lambda: rod.equilibrium(coarse, 0.28))
     # 21 nodes: the static solve fails at mu = 0.3 but the branch exists there
     mid = rod.ArchSpec(alpha=0.1, n_nodes=21)
-    fold = _timed(lambda: rod.fold_mu(mid))
+    fold = rod.fold_mu(mid)
     assert 0.247 < fold < 0.3
-    assert fold < _timed(lambda: rod.critical_mu(mid)) < 0.3
+    assert fold < rod.critical_mu(mid) < 0.3
 
 
 def test_rod_protocol_ranges():
@@ -228,7 +215,7 @@ def test_cli_errors_name_the_option(capsys, argv, name):
 
 
 def test_cli_check_rod_coarse_mesh_runs(capsys):
-    assert _timed(lambda: main(["check-rod", "--nodes", "21", "--dt", "0.01"])) == 0
+    assert main(["check-rod", "--nodes", "21", "--dt", "0.01"]) == 0
 
 
 # ----------------------------------------------------------------------------- scenes
