@@ -4,7 +4,6 @@ pipes, non-finite JSON and unwritable output paths are one line (or silence) and
 import os
 import subprocess
 import sys
-import time
 
 import pytest
 
@@ -13,7 +12,12 @@ from truss.cli import OutputError, check_finite, main
 _CODE = "import sys; from truss.cli import main; sys.exit(main())"
 
 
-def _cli(*args, cwd=None, timeout=60):
+#: Hang guard of each subprocess (seconds): a correct run takes a few seconds even on a busy
+#: machine; only a hang reaches it. No test measures how long a command takes.
+TIMEOUT = 600
+
+
+def _cli(*args, cwd=None, timeout=TIMEOUT):
     return subprocess.run(
         [sys.executable, "-c", _CODE, *args],
         capture_output=True,
@@ -33,7 +37,7 @@ def test_broken_pipe_is_quiet():
             stdout=w,
             stderr=subprocess.PIPE,
             text=True,
-            timeout=60,
+            timeout=TIMEOUT,
         )
     finally:
         os.close(w)
@@ -121,6 +125,40 @@ def test_check_finite():
         check_finite({"x": [float("inf")]})
 
 
+class _Computed(Exception):
+    """Raised by a stubbed computation: the command got past its checks and started."""
+
+
+@pytest.fixture
+def computations(monkeypatch):
+    """Replace the expensive entry points of ``vmtruss sweep`` (the sweep and its workers) and
+    ``vmtruss run`` (each section of the scene) by stubs that record their call and raise; the
+    list of calls is returned. A command that checks its output path first never calls them."""
+    import truss.job
+    import truss.sweeps
+
+    calls = []
+
+    def stub(name):
+        def computing(*args, **kwargs):
+            calls.append(name)
+            raise _Computed(name)
+
+        return computing
+
+    for module, name in [
+        (truss.sweeps, "run_sweep"),
+        (truss.sweeps, "as_executor"),
+        (truss.job, "run_section"),
+    ]:
+        monkeypatch.setattr(module, name, stub(f"{module.__name__}.{name}"))
+    return calls
+
+
+# a sweep that would take minutes: it must not start
+_SWEEP = ["sweep", "--method", "reference", "--workers", "1", "--rates", "0.01:1:200"]
+
+
 @pytest.mark.parametrize(
     "target, what",
     [
@@ -130,36 +168,44 @@ def test_check_finite():
         ("x.txt", "ending in .nc"),
     ],
 )
-def test_sweep_out_checked_before_computing(tmp_path, target, what):
+def test_sweep_out_checked_before_computing(
+    tmp_path, monkeypatch, capsys, computations, target, what
+):
+    monkeypatch.chdir(tmp_path)
     (tmp_path / "existing.nc").mkdir()
     (tmp_path / "afile").write_text("")
     before = sorted(p.name for p in tmp_path.iterdir())
-    start = time.monotonic()
-    # a sweep that would take minutes: it must not start
-    res = _cli(
-        "sweep",
-        "--method",
-        "reference",
-        "--workers",
-        "1",
-        "--rates",
-        "0.01:1:200",
-        "--out",
-        str(tmp_path / target),
-        cwd=tmp_path,
-    )
-    assert time.monotonic() - start < 5
-    assert res.returncode == 2
-    assert res.stderr.count("\n") == 1 and what in res.stderr
-    assert sorted(p.name for p in tmp_path.iterdir()) == before
+    assert main([*_SWEEP, "--out", str(tmp_path / target)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and what in err, err
+    assert computations == []  # nothing computed, no worker started
+    assert sorted(p.name for p in tmp_path.iterdir()) == before  # nothing written
     assert list((tmp_path / "existing.nc").iterdir()) == []
 
 
-def test_run_out_uncreatable_parent_checked_first(tmp_path):
+def test_run_out_uncreatable_parent_checked_first(tmp_path, monkeypatch, capsys, computations):
+    monkeypatch.chdir(tmp_path)
     (tmp_path / "afile").write_text("")
-    start = time.monotonic()
-    res = _cli("run", "--out", str(tmp_path / "afile" / "res"), cwd=tmp_path)
-    assert time.monotonic() - start < 5
-    assert res.returncode == 2
-    assert res.stderr.count("\n") == 1 and "is a file, not a folder" in res.stderr
+    assert main(["run", "--out", str(tmp_path / "afile" / "res")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "is a file, not a folder" in err, err
+    assert computations == []
     assert sorted(p.name for p in tmp_path.iterdir()) == ["afile"]
+    assert (tmp_path / "afile").read_text() == ""
+
+
+@pytest.mark.parametrize(
+    "argv, first",
+    [
+        ([*_SWEEP, "--out", "fine.nc"], "truss.sweeps.as_executor"),
+        (["run", "--out", "res"], "truss.job.run_section"),
+    ],
+)
+def test_the_stubs_are_what_computes(tmp_path, monkeypatch, capsys, computations, argv, first):
+    # with a writable output path the same commands reach the stubs: the tests above do see
+    # a computation that starts before the check
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 1  # the stub's exception is an internal error
+    assert computations == [first]
+    assert "_Computed" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []  # the partial results folder was removed
