@@ -42,6 +42,10 @@ enabled = false
 
 _MAIN = "import sys; from truss.cli import main; sys.exit(main())"
 
+#: Hang guard of each subprocess and wait (seconds): far above what a correct run takes even on
+#: a busy machine; only a hang reaches it. No test measures how long a command takes.
+TIMEOUT = 600
+
 
 def _popen(code, *args, cwd, stderr=subprocess.PIPE):
     return subprocess.Popen(
@@ -97,7 +101,7 @@ def test_sigkill_while_replacing_keeps_old_or_new(tmp_path):
         assert _leftovers(tmp_path, "res") == []
     # a complete rerun replaces whatever is there and leaves nothing beside it
     proc = _popen(_MAIN, "run", str(scene), "--out", str(out), "--quiet", cwd=tmp_path)
-    _, err = proc.communicate(timeout=120)
+    _, err = proc.communicate(timeout=TIMEOUT)
     assert proc.returncode == 0, err
     assert _complete(out) == "new"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["res", "tiny.toml"]
@@ -138,7 +142,7 @@ def test_sigkill_between_the_renames(tmp_path, moment, expected):
     out = tmp_path / "res"
     _make_old(out)
     proc = _popen(_SELF_KILL, moment, "run", str(scene), "--out", str(out), cwd=tmp_path)
-    _, err = proc.communicate(timeout=120)
+    _, err = proc.communicate(timeout=TIMEOUT)
     assert proc.returncode == -signal.SIGKILL, err
     assert len([n for n in _leftovers(tmp_path, "res") if ".old-" in n]) == 1
     assert out.exists() == (moment == "new-in")
@@ -233,7 +237,7 @@ def test_killed_reference_sweep_leaves_no_worker(tmp_path):
     # no pipes: a surviving worker would hold them open
     proc = _popen(_MAIN, *args, "--no-progress", cwd=tmp_path, stderr=subprocess.DEVNULL)
     try:
-        deadline = time.monotonic() + 60
+        deadline = time.monotonic() + TIMEOUT  # a hang guard: the loop ends when they run
         workers = []
         while time.monotonic() < deadline and proc.poll() is None:
             workers = [p for p in _children(proc.pid) if _is_busy_worker(p)]
@@ -245,8 +249,8 @@ def test_killed_reference_sweep_leaves_no_worker(tmp_path):
         time.sleep(1.5)  # typically past the workers' initializer (any moment must do)
     finally:
         proc.kill()
-        proc.wait(timeout=30)
-    deadline = time.monotonic() + 20
+        proc.wait(timeout=TIMEOUT)
+    deadline = time.monotonic() + TIMEOUT  # ends as soon as they are gone
     while time.monotonic() < deadline and any(map(_alive, everything)):
         time.sleep(0.1)
     survivors = [p for p in everything if _alive(p)]

@@ -84,7 +84,7 @@ def test_bad_accuracy_is_rejected():
 
 def _cli(*args):
     return subprocess.run(
-        [sys.executable, "-c", CLI, "rod", *args], capture_output=True, text=True, timeout=120
+        [sys.executable, "-c", CLI, "rod", *args], capture_output=True, text=True, timeout=600
     )
 
 

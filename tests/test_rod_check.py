@@ -140,7 +140,7 @@ def test_cli_rod_json_keys():
         ],
         capture_output=True,
         text=True,
-        timeout=120,
+        timeout=600,
     )
     assert p.returncode == 0, p.stderr
     out = json.loads(p.stdout)

@@ -219,7 +219,7 @@ def test_cli_reports_bad_input_in_one_line():
     code = "import sys; from truss.cli import main; sys.exit(main())"
     for args in (["rod", "--mu0", "0.2"], ["rod", "--alpha", "0"], ["rod", "--dt", "0"]):
         p = subprocess.run(
-            [sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=60
+            [sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=600
         )
         assert p.returncode == 2, p.stderr
         assert len(p.stderr.strip().splitlines()) == 1, p.stderr

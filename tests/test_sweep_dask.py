@@ -72,15 +72,16 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-def test_unreachable_scheduler_fails_within_seconds():
+def test_unreachable_scheduler_is_a_user_error():
     code = "import sys; from truss.cli import main; sys.exit(main())"
     address = f"tcp://127.0.0.1:{_free_port()}"
-    # a hang would run into the subprocess timeout; the connection itself gives up after 5 s
+    # a hang would run into the subprocess timeout (a hang guard, 600 s); the connection
+    # itself gives up after 5 s
     res = subprocess.run(
         [sys.executable, "-c", code, "sweep", "--rates", "0.1", "--scheduler", address],
         capture_output=True,
         text=True,
-        timeout=120,
+        timeout=600,
     )
     assert res.returncode == 2
     assert res.stderr.count("\n") == 1 and "no Dask scheduler answered" in res.stderr

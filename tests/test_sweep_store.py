@@ -27,6 +27,10 @@ from truss.sweeps import (
 
 KILL_ARGS = ["--rates", "0.05:1:12", "--gamma", "0,1", "--nphase", "2", "--chunk", "4"]
 
+#: Hang guard of each subprocess and wait (seconds): far above what a correct run takes even on
+#: a busy machine; only a hang reaches it. No test measures how long a command takes.
+TIMEOUT = 600
+
 
 def _vmtruss(*args):
     return [sys.executable, "-c", "import sys; from truss.cli import main; sys.exit(main())", *args]
@@ -53,7 +57,7 @@ def test_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path):
     cmd = _vmtruss("sweep", *KILL_ARGS, "--out", str(store), "--no-progress", "--json")
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     try:
-        deadline = time.monotonic() + 120
+        deadline = time.monotonic() + TIMEOUT  # a hang guard: ends at 5 blocks
         while time.monotonic() < deadline and proc.poll() is None:
             if store.exists() and _done_count(store) >= 5:
                 break
@@ -61,7 +65,7 @@ def test_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path):
         assert proc.poll() is None, proc.communicate()[1].decode()
     finally:
         proc.send_signal(signal.SIGKILL)
-        proc.wait(timeout=30)
+        proc.wait(timeout=TIMEOUT)
     # the killed store is readable: 5 of the 12 blocks done, the rest pending (NaN, status 0)
     half = xr.open_zarr(store).load()
     assert int(half["block_done"].sum()) == 5
@@ -73,7 +77,7 @@ def test_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path):
         _vmtruss("sweep", *KILL_ARGS, "--out", str(store), "--no-progress", "--json"),
         capture_output=True,
         text=True,
-        timeout=300,
+        timeout=TIMEOUT,
     )
     assert res.returncode == 0, res.stderr
     summary = json.loads(res.stdout)
@@ -137,7 +141,9 @@ def test_local_sweep_does_not_import_distributed():
         "import sys, truss.sweeps as s; s.sweep([0.1], progress=False); "
         "print('distributed' in sys.modules)"
     )
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    res = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=TIMEOUT
+    )
     assert res.returncode == 0, res.stderr
     assert res.stdout.strip() == "False"
 
@@ -147,13 +153,13 @@ def test_a_store_being_written_is_refused(tmp_path):
     d = truss_definition(None, [0.1], [0.0], 1e-3, [0.0], None, {})
     run_sweep(d, out=store, progress=False)
     assert not (store / ".vmtruss-writer").exists()  # released when the sweep ended
-    other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(3600)"])
     try:
         (store / ".vmtruss-writer").write_text(str(other.pid))
         with pytest.raises(ParameterError, match=f"being written by process {other.pid}"):
             run_sweep(d, out=store, progress=False)
     finally:
-        other.kill()
+        other.kill()  # alive until here, however slow the machine
         other.wait()
     # the writer is gone: its lock is taken over
     assert run_sweep(d, out=store, progress=False).reused == 1
