@@ -1,14 +1,105 @@
-"""Sphinx configuration for the vmtruss documentation."""
+"""Sphinx configuration for the vmtruss documentation.
 
-# The documentation is built against the *installed* package (``pip install ".[docs]"``), whose
-# compiled extensions the examples and autodoc need; set PYTHONPATH to build from a source tree
-# with in-place extensions instead.
+Which ``truss`` the build imports
+---------------------------------
+The examples are executed and autodoc imports the package, so the build needs ``truss`` *with*
+its compiled extensions (``truss._odecore``, ``truss._rodcore``). The documented command,
+``python -m sphinx -b html -W --keep-going docs docs/_build/html`` run from the repository root
+after ``pip install ".[docs]"``, puts the root first on ``sys.path`` (``python -m`` does), and a
+fresh clone's ``truss/`` has no extensions: imported from there, most examples would fail.
+The rule, applied below before anything imports the package:
 
+* if the source tree beside ``docs/`` holds built extensions (an in-place build, ``cmake
+  --build build/dev``), it is left on ``sys.path``: the docs show the working tree, as the tests
+  do with ``PYTHONPATH=$PWD``;
+* otherwise the source tree's root is removed from ``sys.path`` (whichever way it got there:
+  ``python -m``, ``PYTHONPATH``) and any ``truss`` or ``asymptotics`` already imported from it
+  is dropped, so the build imports the *installed* package (``pip install ".[docs]"`` installed
+  it, extensions included). ``sphinx-build`` never had the root on ``sys.path``; the two
+  commands build the same pages.
+
+A reduced gallery
+-----------------
+``VMTRUSS_DOCS_EXAMPLES``, if set, is a comma-separated list of example file names (of
+``examples/`` or ``docs/tutorials_src/``, e.g. ``plot_00_coefficients.py``): only those are
+executed, the others are rendered without their output. ``tests/test_docs_command.py`` builds
+so, with the documented command; unset (the default), every example is executed.
+"""
+
+import importlib.machinery
+import os
 import pathlib
+import re
 import sys
 
+DOCS = pathlib.Path(__file__).resolve().parent
+SOURCE_ROOT = DOCS.parent
+
+#: The compiled extensions of the package (as in tests/conftest.py).
+EXTENSIONS = ("_odecore", "_rodcore")
+
+
+def source_tree_is_built(root: pathlib.Path = SOURCE_ROOT) -> bool:
+    """Whether ``root/truss`` holds every compiled extension, built for this interpreter."""
+    suffixes = importlib.machinery.EXTENSION_SUFFIXES
+    return all(
+        any((root / "truss" / f"{name}{suffix}").is_file() for suffix in suffixes)
+        for name in EXTENSIONS
+    )
+
+
+def _is_source_root(entry: str) -> bool:
+    """Whether the ``sys.path`` entry names the source tree's root. A relative entry (``''`` of
+    ``python -c``, ``PYTHONPATH=.``) follows the working directory, which Sphinx changes to
+    ``docs/`` while it reads this file: it is taken from the directory the build was started
+    in (``PWD``) as well as from the current one."""
+    path = pathlib.Path(entry or os.curdir)
+    bases = [pathlib.Path.cwd()]
+    if not path.is_absolute() and os.environ.get("PWD"):
+        bases.append(pathlib.Path(os.environ["PWD"]))
+    try:
+        return any((base / path).resolve() == SOURCE_ROOT for base in bases)
+    except OSError:
+        return False
+
+
+def use_installed_package() -> list[str]:
+    """Take the unbuilt source tree off ``sys.path`` and out of ``sys.modules`` (see above);
+    returns the names of the modules dropped."""
+    sys.path[:] = [entry for entry in sys.path if not _is_source_root(entry)]
+    dropped = []
+    for name, module in list(sys.modules.items()):
+        if name.split(".")[0] not in ("truss", "asymptotics"):
+            continue
+        where = getattr(module, "__file__", None) or ""
+        if where and pathlib.Path(where).resolve().is_relative_to(SOURCE_ROOT):
+            del sys.modules[name]
+            dropped.append(name)
+    return dropped
+
+
+if not source_tree_is_built():
+    use_installed_package()
+
 # local extensions (docs/_ext): the scene-file reference generated from the validation code
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent / "_ext"))
+sys.path.insert(0, str(DOCS / "_ext"))
+
+
+def _gallery_pattern() -> str:
+    """sphinx-gallery's ``filename_pattern``: every ``plot_`` file, or the files named by
+    ``VMTRUSS_DOCS_EXAMPLES`` (a name that is no example is an error, not an empty gallery)."""
+    names = [n.strip() for n in os.environ.get("VMTRUSS_DOCS_EXAMPLES", "").split(",")]
+    names = [n for n in names if n]
+    if not names:
+        return r"/plot_"
+    known = {
+        p.name for d in (SOURCE_ROOT / "examples", DOCS / "tutorials_src") for p in d.iterdir()
+    }
+    unknown = sorted(set(names) - known)
+    if unknown:
+        raise ValueError(f"VMTRUSS_DOCS_EXAMPLES names no example: {', '.join(unknown)}")
+    return "/(" + "|".join(map(re.escape, names)) + ")$"
+
 
 project = "vmtruss"
 author = "vmtruss developers"
@@ -36,7 +127,8 @@ sphinx_gallery_conf = {
     # the paper's figures (examples/) and the tutorials (docs/tutorials_src/)
     "examples_dirs": ["../examples", "tutorials_src"],
     "gallery_dirs": ["auto_examples", "tutorials"],
-    "filename_pattern": r"/plot_",
+    # every example is executed (VMTRUSS_DOCS_EXAMPLES: only those it names, see the top)
+    "filename_pattern": _gallery_pattern(),
     "download_all_examples": False,
     "remove_config_comments": True,
     # the examples are numbered in reading order (paper figure by figure)
@@ -53,7 +145,6 @@ html_static_path: list[str] = []
 # substitution references. Escape such bars in prose before parsing: never inside inline
 # literals and roles, nor in literal blocks and code, math or include directives (the gallery's
 # code and its printed output are such blocks), nor in table rows.
-import re  # noqa: E402
 
 _TICKS = re.compile(r"(``.+?``|:\w+:`[^`]+`|`[^`]+`_?)")
 _BARS = re.compile(r"(?<![\\\w])\|(?=[^\s|])([^|`\n]*?[^\s|\\])\|(?!\|)")
