@@ -3,6 +3,7 @@
 Usage (from the repository root)::
 
     python docs/check_site.py                  # build into /tmp/vmtruss-docs, then check
+                                               # (the README's build command, from the root)
     python docs/check_site.py --no-build DIR   # check an existing HTML build in DIR
     python docs/check_site.py --static-only    # no browser: the static checks only
 
@@ -30,6 +31,7 @@ import html.parser
 import json
 import pathlib
 import re
+import shlex
 import shutil
 import subprocess
 import sys
@@ -219,12 +221,29 @@ def browser_problems(builddir, pages=PAGES, *, timeout: float = 60.0) -> list[st
     return problems
 
 
+def documented_build(readme=ROOT / "README.md") -> tuple[str, list[str]]:
+    """The documentation build as the README gives it: ``(install, argv)``, the install command
+    before ``&&`` and the build command's words (``python -m sphinx ... docs OUTDIR``), run from
+    the repository root. ``docs/quickstart.rst`` gives the same line."""
+    text = pathlib.Path(readme).read_text(encoding="utf-8")
+    section = text.split("\n## Documentation\n", 1)[1].split("\n## ", 1)[0]
+    lines = [line for line in section.splitlines() if "-m sphinx " in line]
+    if len(lines) != 1:
+        raise ValueError(f"{readme}: expected one sphinx build line in Documentation: {lines}")
+    install, _, command = lines[0].partition("&&")
+    return install.strip(), shlex.split(command.split("#", 1)[0])
+
+
 def build(builddir, *, gallery: bool = True) -> None:
-    """Build the HTML documentation with warnings as errors (the documented command)."""
-    cmd = [sys.executable, "-m", "sphinx", "-b", "html", "-W", "--keep-going", "-q"]
+    """Build the HTML documentation with the documented command (:func:`documented_build`: from
+    the repository root, ``python -m sphinx`` with warnings as errors), into ``builddir``."""
+    _, argv = documented_build()
+    if argv[0] != "python":
+        raise ValueError(f"the documented build does not start with python: {argv}")
+    cmd = [sys.executable, *argv[1:-1]]  # the interpreter running this script
     if not gallery:
         cmd += ["-D", "sphinx_gallery_conf.plot_gallery=0"]
-    subprocess.run([*cmd, str(ROOT / "docs"), str(builddir)], check=True)
+    subprocess.run([*cmd, str(pathlib.Path(builddir).resolve())], cwd=ROOT, check=True)
 
 
 def main(argv=None) -> int:
