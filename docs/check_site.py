@@ -173,8 +173,11 @@ def _chromium() -> str | None:
     return None
 
 
-def browser_problems(builddir, pages=PAGES, *, timeout: float = 60.0) -> list[str]:
-    """Open ``pages`` of the build in headless Chromium and report what a reader would see."""
+def browser_problems(builddir, pages=PAGES, *, timeout: float = 600.0) -> list[str]:
+    """Open ``pages`` of the build in headless Chromium and report what a reader would see.
+
+    ``timeout`` (seconds) is a hang guard per page, far above what a page takes on a busy
+    machine; the pages' own waiting runs on Chromium's virtual time, not the wall clock."""
     import html as html_lib
 
     builddir = pathlib.Path(builddir).resolve()
