@@ -13,7 +13,8 @@ units of t_osc (see :class:`CriticalEquation`).
 
 from ._compare import compare_trajectory, growth_vs_gamma, quadratic_f_error
 from ._constants import PAPER_VALUES, PaperValues
-from ._maxima import Extremum, envelope, phase_optimal_max, temporal_max
+from ._float64 import FLOAT64_FLOOR, Float64Solution
+from ._maxima import METHODS, Extremum, envelope, phase_optimal_max, solution, temporal_max
 from ._ode import solve_dop853, solve_mpmath
 from ._precision import MIN_DIGITS, cancellation_digits, confirm, working_dps
 from ._scaling import CriticalEquation
@@ -34,6 +35,9 @@ __all__ = [
     "CriticalEquation",
     "CriticalSolution",
     "Extremum",
+    "FLOAT64_FLOOR",
+    "Float64Solution",
+    "METHODS",
     "MIN_DIGITS",
     "PAPER_VALUES",
     "PaperValues",
@@ -50,6 +54,7 @@ __all__ = [
     "phase_optimal_max",
     "quadratic_f_error",
     "slow_series",
+    "solution",
     "slow_series_coefficients",
     "solve_dop853",
     "solve_mpmath",

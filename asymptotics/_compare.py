@@ -23,6 +23,7 @@ from truss.constants import BETA, L0C
 from truss.dynamics import phase_envelope, simulate
 from truss.statics import coefficients
 
+from ._float64 import Float64Solution
 from ._maxima import phase_optimal_max
 from ._scaling import CriticalEquation
 from ._solution import CriticalSolution
@@ -55,9 +56,19 @@ def quadratic_f_error(cr, *, beta=BETA, l0c=L0C, n=801) -> dict:
 
 
 def compare_trajectory(
-    cr, *, gamma=0.0, dalpha=1e-3, phase=0.0, beta=BETA, l0c=L0C, digits=16, n=600
+    cr,
+    *,
+    gamma=0.0,
+    dalpha=1e-3,
+    phase=0.0,
+    beta=BETA,
+    l0c=L0C,
+    digits=16,
+    n=600,
+    method="closed-form",
 ) -> dict:
-    """ψ_A/δα̂ of the truss against the critical equation with the truss's initial data."""
+    """ψ_A/δα̂ of the truss against the critical equation with the truss's initial data (the
+    equation solved by ``method``: the closed form at ``digits``, or float64)."""
     eq = CriticalEquation.from_critical_rate(cr)
     s, ts = natural_scale(cr)
     res = simulate(
@@ -83,9 +94,13 @@ def compare_trajectory(
     # d/dτ = (1/s) d/dt̂
     y0 = float(z[1][0]) / dalpha
     dy0 = float(z[3][0]) / (dalpha * s)
-    sol = CriticalSolution(eq.c, tau_i, digits=digits, initial=(y0, dy0), basis="real")
+    if method == "float64":
+        sol = Float64Solution(eq.c, tau_i, initial=(y0, dy0))
+        cons = Float64Solution(eq.c, tau_i, convention="consistent")
+    else:
+        sol = CriticalSolution(eq.c, tau_i, digits=digits, initial=(y0, dy0), basis="real")
+        cons = CriticalSolution(eq.c, tau_i, digits=digits, convention="consistent", basis="real")
     local = sol.evaluate(tau, "phi_da")
-    cons = CriticalSolution(eq.c, tau_i, digits=digits, convention="consistent", basis="real")
     local_cons = cons.evaluate(tau, "phi_da")
     truss = z[1] / dalpha
     # first local maximum of the truss response after the start (the pre-/at-snap peak)
@@ -107,9 +122,19 @@ def compare_trajectory(
 
 
 def growth_vs_gamma(
-    cr, gammas, *, dalpha=1e-3, beta=BETA, l0c=L0C, nphase=12, digits=16, tau_end=None
+    cr,
+    gammas,
+    *,
+    dalpha=1e-3,
+    beta=BETA,
+    l0c=L0C,
+    nphase=12,
+    digits=16,
+    tau_end=None,
+    method="closed-form",
 ) -> dict:
-    """Phase-maximised max|ψ_A|/δα̂ of the truss and max ψ̃ of the critical equation vs γ."""
+    """Phase-maximised max|ψ_A|/δα̂ of the truss and max ψ̃ of the critical equation vs γ
+    (the latter by ``method``: the closed form at ``digits``, or float64)."""
     eq = CriticalEquation.from_critical_rate(cr)
     s, ts = natural_scale(cr)
     tau_i = s * ts
@@ -135,7 +160,9 @@ def growth_vs_gamma(
             env = phase_envelope(cr.rate, nphase=nphase, psi_a0=g * dalpha, **kw)
             truss_vals[k] = float(env.envelope) / dalpha
         end = tau_end if tau_end is not None else 5.0
-        ti, ext = phase_optimal_max(eq.c, g, tau_i, digits=digits, tau_end=end, basis="real")
+        ti, ext = phase_optimal_max(
+            eq.c, g, tau_i, digits=digits, tau_end=end, basis="real", method=method
+        )
         local_vals[k], tau_opt[k] = ext.value, ti
     return {
         "gamma": gammas,

@@ -1,8 +1,11 @@
 """Temporal maxima of φ_δα̂, φ_osc and ψ̃, their τ_i dependence and the phase-optimal maximum.
 
-Candidates are located on the whole window with a float64 DOP853 solution (cheap, dense), then
-every candidate within a margin of the best is refined on the closed form: a root of ψ'(τ) = 0
-bracketed by the sign change, found at the solution's precision (never the largest grid value).
+On the closed form (:class:`CriticalSolution`), candidates are located on the whole window with
+a float64 DOP853 solution (cheap, dense), then every candidate within a margin of the best is
+refined on the closed form: a root of ψ'(τ) = 0 bracketed by the sign change, found at the
+solution's precision (never the largest grid value). On the float64 solution
+(:class:`Float64Solution`) the same candidates are located on its own values and refined by
+Brent's method on its derivative; the errors are its own error estimates.
 """
 
 from __future__ import annotations
@@ -12,15 +15,28 @@ from dataclasses import dataclass
 
 import mpmath as mp
 import numpy as np
-from scipy.optimize import minimize_scalar
+from scipy.optimize import brentq, minimize_scalar
 
 from truss.validation import as_finite, as_positive
 
 from . import _basis
+from ._float64 import Float64Solution, homogeneous
 from ._ode import solve_dop853
 from ._solution import CriticalSolution
 
-__all__ = ["Extremum", "temporal_max", "phase_optimal_max", "envelope"]
+__all__ = ["METHODS", "Extremum", "temporal_max", "phase_optimal_max", "envelope", "solution"]
+
+#: How the critical equation is solved: its closed form at a chosen precision (mpmath), or the
+#: float64 fundamental system (:mod:`asymptotics._float64`), trusted to ``FLOAT64_FLOOR``.
+METHODS = ("closed-form", "float64")
+
+
+def solution(c, tau_i, *, convention="consistent", digits=16, basis="real", method="closed-form"):
+    """The solution from τ = −τ_i by ``method`` (:data:`METHODS`): a :class:`CriticalSolution`
+    at ``digits`` digits in ``basis``, or a :class:`Float64Solution` (``digits`` unused)."""
+    if method == "float64":
+        return Float64Solution(c, tau_i, convention=convention)
+    return CriticalSolution(c, tau_i, convention=convention, digits=digits, basis=basis)
 
 
 @dataclass(frozen=True)
@@ -72,13 +88,14 @@ def temporal_max(
     t0 = float(sol.tau0)
     if not tau_end > t0:
         raise ValueError(f"tau_end must be > -tau_i = {t0} (got {tau_end})")
+    if isinstance(sol, Float64Solution):
+        return _temporal_max_float64(sol, which, gamma, tau_end, absolute, errors)
     wd, wo = _weights(which, gamma)
     y0 = wd * float(sol.y0) + wo * 1.0
     dy0 = wd * float(sol.dy0)
     res = solve_dop853(wd * sol.c, t0, y0, dy0, tau_end, rtol=1e-11, atol=1e-13)
-    # Grid finer than a tenth of the local half period π/|τ|.
-    n = int(max(200, 20 * (abs(t0) ** 2 + tau_end**2) / math.pi + 20 * (tau_end - t0)))
-    grid = np.linspace(t0, tau_end, n)
+    grid = _grid(t0, tau_end)
+    n = grid.size
     y, dy = res.sol(grid)
     f = np.abs(y) if absolute else y
     best = f.max()
@@ -100,6 +117,52 @@ def temporal_max(
     if not errors:
         return best
     return _with_errors(sol, which, gamma, best, bracket, absolute)
+
+
+def _grid(t0: float, tau_end: float) -> np.ndarray:
+    """A grid finer than a tenth of the local half period π/|τ| on [t0, tau_end]."""
+    n = int(max(200, 20 * (abs(t0) ** 2 + tau_end**2) / math.pi + 20 * (tau_end - t0)))
+    return np.linspace(t0, tau_end, n)
+
+
+def _temporal_max_float64(sol, which, gamma, tau_end, absolute, errors) -> Extremum:
+    """:func:`temporal_max` on the float64 solution (every candidate refined by Brent)."""
+    grid = _grid(sol.tau0, tau_end)
+    y = sol.evaluate(grid, which, gamma=gamma)
+    dy = sol.evaluate(grid, which, gamma=gamma, derivative=True)
+    f = np.abs(y) if absolute else y
+    g = np.sign(y) * dy if absolute else dy
+    best = f.max()
+    margin = 1e-3 * max(1.0, abs(best))
+    ks = np.nonzero((g[:-1] > 0) & (g[1:] <= 0) & (np.maximum(f[:-1], f[1:]) > best - margin))[0]
+
+    def slope(t):
+        return sol.value(which, t, gamma=gamma, derivative=True)
+
+    found = [(float(grid[-1]), False), (float(grid[0]), False)]
+    for k in ks:
+        a, b = float(grid[k]), float(grid[k + 1])
+        if slope(b) == 0.0:
+            found.append((b, True))
+        elif slope(a) * slope(b) < 0:
+            found.append((brentq(slope, a, b, xtol=1e-15, rtol=4 * np.finfo(float).eps), True))
+        else:  # the grid point itself (a crest at round-off)
+            found.append((a, True))
+    taus = np.array([t for t, _ in found])
+    vals, errs = sol.evaluate_with_error(taus, which, gamma=gamma)
+    score = np.abs(vals) if absolute else vals
+    i = int(np.argmax(score))
+    tau, interior = found[i]
+    if not errors:
+        return Extremum(tau, float(score[i]), interior)
+    tau_error = 0.0
+    if interior:  # the derivative's error over the curvature ψ'' = c_eff − τ²ψ
+        _, derr = sol.evaluate_with_error(np.array([tau]), which, gamma=gamma, derivative=True)
+        ceff = 0.0 if which == "phi_osc" else sol.c
+        curv = abs(ceff - tau * tau * float(vals[i]))
+        tau_error = 2e-15 * max(1.0, abs(tau)) + (float(derr[0]) / curv if curv > 0 else 0.0)
+    rounding = abs(float(score[i])) * 2.0**-53
+    return Extremum(tau, float(score[i]), interior, tau_error, float(errs[i]) + rounding)
 
 
 def _root_of_derivative(sol, which, gamma, a, b, digits):
@@ -142,36 +205,37 @@ def phase_optimal_max(
     tau_end=5.0,
     nscan=48,
     basis="d",
+    method="closed-form",
 ):
     """Maximise max_τ ψ̃ over the start time τ_i ∈ [tau_i_lo, tau_i_hi] (the phase).
 
     By default the interval is one period of the phase τ_i²/2 of the free oscillation:
-    tau_i_hi = sqrt(tau_i_lo² + 4π). A scan with DOP853 is refined by a bounded scalar search on
-    the closed form. Returns (tau_i, Extremum).
+    tau_i_hi = sqrt(tau_i_lo² + 4π). A scan (float64) is refined by a bounded scalar search on
+    the solution of ``method`` (:data:`METHODS`: the closed form at ``digits`` in ``basis``, or
+    the float64 solution). Returns (tau_i, Extremum).
     """
     lo = as_positive("tau_i", tau_i_lo)
     hi = math.sqrt(lo * lo + 4 * math.pi) if tau_i_hi is None else as_positive("tau_i_hi", tau_i_hi)
     gamma = as_finite("gamma", gamma)
 
-    def m_ode(ti):
-        s = CriticalSolution(c, ti, convention=convention, digits=15, basis="real")
-        res = solve_dop853(s.c, float(s.tau0), float(s.y0) + gamma, float(s.dy0), tau_end)
-        grid = np.linspace(float(s.tau0), tau_end, 4000)
-        return res.sol(grid)[0].max()
+    def make(ti):
+        return solution(c, ti, convention=convention, digits=digits, basis=basis, method=method)
+
+    def m_scan(ti):  # the largest value on a grid finer than a tenth of the half period
+        s = Float64Solution(c, ti, convention=convention)
+        return s.evaluate(_grid(s.tau0, tau_end), "psi", gamma=gamma).max()
 
     tis = np.linspace(lo, hi, nscan)
-    ms = np.array([m_ode(t) for t in tis])
+    ms = np.array([m_scan(t) for t in tis])
     k = int(np.argmax(ms))
     a, b = tis[max(k - 1, 0)], tis[min(k + 1, nscan - 1)]
 
     def neg(ti):
-        s = CriticalSolution(c, ti, convention=convention, digits=digits, basis=basis)
-        return -temporal_max(s, "psi", gamma=gamma, tau_end=tau_end, errors=False).value
+        return -temporal_max(make(ti), "psi", gamma=gamma, tau_end=tau_end, errors=False).value
 
     opt = minimize_scalar(neg, bounds=(a, b), method="bounded", options={"xatol": 1e-9})
     ti = float(opt.x)
-    s = CriticalSolution(c, ti, convention=convention, digits=digits, basis=basis)
-    return ti, temporal_max(s, "psi", gamma=gamma, tau_end=tau_end)
+    return ti, temporal_max(make(ti), "psi", gamma=gamma, tau_end=tau_end)
 
 
 def envelope(sol: CriticalSolution, taus):
@@ -184,6 +248,8 @@ def envelope(sol: CriticalSolution, taus):
     both are only bounds. Returns (E₋, E₊) as float64 arrays on ``taus``.
     """
     taus = np.asarray(taus, dtype=float)
+    if isinstance(sol, Float64Solution):
+        return _envelope_float64(sol, taus)
     out_p = np.empty_like(taus)
     out_m = np.empty_like(taus)
     with mp.workdps(sol.coef_dps):
@@ -199,3 +265,22 @@ def envelope(sol: CriticalSolution, taus):
             out_p.ravel()[k] = float(2 * abs(cp) * abs(u1))
             out_m.ravel()[k] = float(2 * abs(cm) * abs(u2))
     return out_m, out_p
+
+
+def _envelope_float64(sol: Float64Solution, taus: np.ndarray):
+    """:func:`envelope` from the float64 basis: u1 = D0 E + (1+i) D0' O and
+    u2 = D0 E + (−1+i) D0' O (:mod:`asymptotics._basis`)."""
+    with mp.workdps(30):
+        d0, d0p = (float(v) for v in _basis.d_at_zero())
+    phi = sol.value("phi_osc", 0.0)
+    dphi = sol.value("phi_osc", 0.0, derivative=True)
+    # at τ = 0: E = 1, E' = 0, O = 0, O' = 1
+    coef = []
+    for k in (1 + 1j, -1 + 1j):
+        u, du = d0, k * d0p
+        cu, cdu = np.conj(u), np.conj(du)
+        coef.append((phi * cdu - dphi * cu) / (u * cdu - du * cu))
+    e, _, o, _ = homogeneous(taus)
+    u1 = d0 * e + (1 + 1j) * d0p * o
+    u2 = d0 * e + (-1 + 1j) * d0p * o
+    return 2 * abs(coef[1]) * np.abs(u2), 2 * abs(coef[0]) * np.abs(u1)

@@ -87,6 +87,10 @@ class Quantity:
         :data:`REDUCED_RUNGS`; empty: no reduction error.
     solvers : dict of str to str
         Rungs solved by their own method (no tolerance), besides :data:`OWN_SOLVERS`.
+    precisions : tuple of (str, float)
+        The methods of its own solver, cheapest first, each with the relative accuracy it is
+        trusted to (measured): the engine takes the cheapest that meets the accuracy asked for
+        (empty: the one method of :attr:`solvers`).
     a_posteriori : callable
         ``a_posteriori(rung, request, outcome, models)``: the model error per point that
         depends on the computed outcome (relative, added to the reduction error).
@@ -102,6 +106,7 @@ class Quantity:
     integrates: bool
     reduction_keys: tuple[str, ...] = ()
     solvers: dict = field(default_factory=dict)
+    precisions: tuple = ()
     a_posteriori: Callable = _no_error
     limits: Callable = _no_limits
     notes: Callable = _no_notes

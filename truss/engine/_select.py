@@ -223,9 +223,10 @@ def _attempt(request: Request, rung: str, models: ErrorModels, room: float | Non
     """The attempt on ``rung`` and the reason for its method and tolerance."""
     own = request.quantity.solver(rung)
     if own is not None:
-        return Attempt(
-            rung, own, None, request.rtol, request.alpha
-        ), f"the rung's own solver ({own})"
+        method, why = own, f"the rung's own solver ({own})"
+        if request.quantity.precisions:
+            method, why = _precise_enough(request, room)
+        return Attempt(rung, method, None, request.rtol, request.alpha), why
     alpha = request.alpha if rung == "exact" else None
     if request.rtol is not None or request.method is not None or room is None:
         rtol = request.rtol if request.rtol is not None else request.default_rtol
@@ -245,6 +246,16 @@ def _attempt(request: Request, rung: str, models: ErrorModels, room: float | Non
         "per run"
     )
     return Attempt(rung, plan.method, plan.integrator, plan.rtol, alpha), why
+
+
+def _precise_enough(request: Request, room: float | None) -> tuple[str, str]:
+    """The cheapest method of the quantity's own solver trusted to the accuracy asked for: the
+    integration share of the room the model error leaves, or the scene's tolerance."""
+    needed = INTEGRATION_SHARE * room if room is not None else request.rtol
+    methods = request.quantity.precisions
+    method, floor = next(((m, f) for m, f in methods if needed is None or f <= needed), methods[-1])
+    asked = "no accuracy asked for" if needed is None else f"{needed:.2g} asked for"
+    return method, f"{method}, trusted to {floor:.2g} relative ({asked}; cheapest first)"
 
 
 def _indicators(outcome: Outcome) -> str:

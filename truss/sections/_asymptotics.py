@@ -13,7 +13,6 @@ import numpy as np
 
 from asymptotics import (
     CriticalEquation,
-    CriticalSolution,
     Extremum,
     compare_trajectory,
     envelope,
@@ -21,6 +20,7 @@ from asymptotics import (
     max_psi_vs_gamma,
     maxima_vs_tau_i,
     quadratic_f_error,
+    solution,
     temporal_max,
 )
 
@@ -55,7 +55,7 @@ SCENE_DEFAULTS = {
     "tau_i": 4.0,
     "gammas": [0.0, 0.25, 0.5, 0.75, 1.0],
     "convention": "consistent",
-    "digits": 16,
+    "digits": None,
     "tau_end": 5.0,
     "tau_i_min": 1.5,
     "tau_i_max": 8.0,
@@ -94,7 +94,8 @@ def _validate(table: dict, prefix: str) -> dict:
             f"{p}tau_i_max must be > {p}tau_i_min = {out['tau_i_min']} (got {out['tau_i_max']})"
         )
     out["n_tau_i"] = as_int_in_range(p + "n_tau_i", out["n_tau_i"], 2, 1000)
-    out["digits"] = as_int_in_range(p + "digits", out["digits"], 15, 200)
+    if out["digits"] is not None:  # None: float64 unless the accuracy target needs more
+        out["digits"] = as_int_in_range(p + "digits", out["digits"], 15, 200)
     out["nphase"] = as_int_in_range(p + "nphase", out["nphase"], 2, 256)
     out["dalpha"] = as_in_range(p + "dalpha", out["dalpha"], 0.0, 0.1, lo_open=True)
     if not isinstance(out["compare_truss"], bool):
@@ -233,26 +234,36 @@ def _study(config: dict, context: Context) -> AsymptoticsStudy:
         )
         choices.append(ch)
     eq = CriticalEquation.paper() if cr is None else CriticalEquation.from_critical_rate(cr)
-    c, digits, tau_end = eq.c, config["digits"], config["tau_end"]
-    target = accuracy.target("critical_equation")
+    c, digits = eq.c, config["digits"]
+    target = accuracy.target(CRITICAL_EQUATION.name)
     if target is not None:  # enough digits for the target, with two to spare
-        digits = max(digits, int(np.ceil(-np.log10(target))) + 2)
-        config = {**config, "digits": digits}
+        digits = max(digits or 16, int(np.ceil(-np.log10(target))) + 2)
+    conv = config["convention"]
+    gam = np.asarray(config["gammas"], dtype=float)
 
     def compute_maxima(att, sub):
-        found = _solutions(c, float(mg["tau_i_fixed"]), config)
+        # the closed form at the digits asked for, or float64 (att.method, the engine's choice)
+        cfg = {**config, "digits": digits or 16, "method": att.method}
+        mg = max_psi_vs_gamma(
+            c,
+            gam,
+            cfg["tau_i"],
+            convention=conv,
+            digits=cfg["digits"],
+            tau_end=cfg["tau_end"],
+            method=att.method,
+        )
+        found = _solutions(c, float(mg["tau_i_fixed"]), cfg)
         ext = (found.max_phi_da, found.max_abs_phi_osc)
         return Outcome(
             values=np.array([e.value for e in ext]),
             integration_error=np.array([e.value_error for e in ext]),
-            payload=found,
+            payload=(found, mg, cfg),
         )
 
-    conv = config["convention"]
-    gam = np.asarray(config["gammas"], dtype=float)
-    mg = max_psi_vs_gamma(c, gam, config["tau_i"], convention=conv, digits=digits, tau_end=tau_end)
-    outcome, ch = answer(accuracy.request(CRITICAL_EQUATION, rtol=10.0**-digits), compute_maxima)
-    sols = outcome.payload
+    rtol = None if digits is None else 10.0**-digits
+    outcome, ch = answer(accuracy.request(CRITICAL_EQUATION, rtol=rtol), compute_maxima)
+    sols, mg, config = outcome.payload
     choices.append(ch)
     tau_i_scan = _tau_i_scan(c, config)
     compare = config["compare_truss"] and cr is not None
@@ -272,7 +283,7 @@ def _study(config: dict, context: Context) -> AsymptoticsStudy:
 
 def _solutions(c: float, tau_i: float, config: dict) -> Solutions:
     conv, digits, tau_end = config["convention"], config["digits"], config["tau_end"]
-    sol = CriticalSolution(c, tau_i, convention=conv, digits=digits, basis="real")
+    sol = solution(c, tau_i, convention=conv, digits=digits, method=config["method"])
     taus = np.linspace(-tau_i, tau_end, 400)
     phi_da = sol.evaluate(taus, "phi_da")
     phi_osc = sol.evaluate(taus, "phi_osc")
@@ -303,12 +314,14 @@ def _solutions(c: float, tau_i: float, config: dict) -> Solutions:
 
 
 def _tau_i_scan(c: float, config: dict) -> TauIScan:
-    digits, tau_end = config["digits"], config["tau_end"]
+    how = {"digits": config["digits"], "tau_end": config["tau_end"], "method": config["method"]}
     tis = np.linspace(config["tau_i_min"], config["tau_i_max"], config["n_tau_i"])
-    cons = maxima_vs_tau_i(c, tis, convention="consistent", digits=digits, tau_end=tau_end)
-    prin = maxima_vs_tau_i(c, tis, convention="printed", digits=digits, tau_end=tau_end)
-    slow = CriticalSolution(c, config["tau_i_max"], convention="slow", digits=digits)
-    slow_max = temporal_max(slow, "phi_da", tau_end=tau_end)
+    cons = maxima_vs_tau_i(c, tis, convention="consistent", **how)
+    prin = maxima_vs_tau_i(c, tis, convention="printed", **how)
+    slow = solution(
+        c, config["tau_i_max"], convention="slow", digits=how["digits"], method=how["method"]
+    )
+    slow_max = temporal_max(slow, "phi_da", tau_end=how["tau_end"])
     return TauIScan(tau_i=tis, consistent=cons, printed=prin, slow=slow_max)
 
 
@@ -322,13 +335,21 @@ def _truss_growth(cr, gam: np.ndarray, config: dict, truss: dict) -> dict:
         nphase=config["nphase"],
         digits=config["digits"],
         tau_end=config["tau_end"],
+        method=config["method"],
     )
 
 
 def _local(cr, config: dict, truss: dict) -> LocalComparison:
     b, l0c = truss["beta"], truss["l0c"]
     q = quadratic_f_error(cr, beta=b, l0c=l0c)
-    tr = compare_trajectory(cr, dalpha=config["dalpha"], beta=b, l0c=l0c, digits=config["digits"])
+    tr = compare_trajectory(
+        cr,
+        dalpha=config["dalpha"],
+        beta=b,
+        l0c=l0c,
+        digits=config["digits"],
+        method=config["method"],
+    )
     return LocalComparison(quadratic=q, trajectory=tr)
 
 

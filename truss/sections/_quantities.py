@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from asymptotics import FLOAT64_FLOOR
+
 from ..engine import Quantity
 from ._rod_agreement import rod_agreement
 
@@ -96,6 +98,8 @@ CRITICAL_EQUATION = Quantity(
     "the temporal maxima of the critical parabolic-cylinder equation (closed form)",
     ("closed-form",),
     False,
+    # the float64 fundamental system, else the closed form at the digits the target needs
+    precisions=(("float64", FLOAT64_FLOOR), ("closed-form", 0.0)),
 )
 
 ROD_CHECK = Quantity(
