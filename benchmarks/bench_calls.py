@@ -47,7 +47,8 @@ def main():
         error_estimate=False,
     )
     dynamics.simulate(exp)
-    model, y0, p, kw, _, _ = exp.fast_arguments
+    model, p, kw, _, _ = exp.fast_arguments
+    y0 = exp.y0
     core = _fast._core()
     t_core = median_time(lambda: core.run(model, y0, p, **kw), args.repeats, 300)
     t_sim = median_time(lambda: dynamics.simulate(exp), args.repeats, 300)

@@ -6,15 +6,15 @@ with DOP853 at rtol 1e-6 … 1e-12 (atol = 1e-3 rtol):
 
 * reference: SciPy ``solve_ivp`` with the generated Python right-hand side
   (:func:`truss.dynamics._reference.integrate` + ``max_abs_on``), initial state precomputed;
-* compiled: ``truss._odecore.run`` (the C++ core) and :func:`truss.dynamics._fast.integrate_fast`
-  (with its Python validation), same initial state.
+* compiled: ``truss._odecore.run`` (the C++ core) and :func:`truss.dynamics.run_fast` on the
+  experiment (its core arguments built once per experiment), same initial state.
 
 The error is that of ``max|ψ_A|`` against a converged value (compiled path at rtol 1e-13,
 atol 1e-16, cross-checked against the reference path at the same tolerance). Times are medians
 over repeats, all measured in this run, so the ratios are side by side. Finally, a sweep of
 10,000 (rate × phase) experiments on the compiled path, on ``--threads`` threads: the batch core
-alone (initial states precomputed) and the whole :func:`truss.sweeps.sweep` (initial states,
-dataset).
+alone (arguments and initial states precomputed by ``truss.dynamics._fast.batch_arguments``)
+and the whole :func:`truss.sweeps.sweep` (initial states, dataset).
 
 Run: ``PYTHONPATH=. python benchmarks/bench_dynamics.py [--json] [--quick]``.
 """
@@ -55,7 +55,8 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
 
     from truss import _odecore
-    from truss.dynamics import Experiment, integrate_fast, integrate_fast_batch
+    from truss.dynamics import Experiment, run_fast
+    from truss.dynamics._fast import batch_arguments, run_batch
     from truss.dynamics._protocols import window_end
     from truss.dynamics._reference import integrate, max_abs_on
     from truss.sweeps import phase_grid, sweep
@@ -90,19 +91,6 @@ def main(argv=None) -> int:
             b3=b3,
         )
 
-    def wrapped(rtol, atol):
-        return integrate_fast(
-            "linear",
-            y0,
-            params,
-            mu0=exp.mu0,
-            rate_natural=exp.rate_natural,
-            window="through-snap",
-            t_osc=exp.t_osc,
-            rtol=rtol,
-            atol=atol,
-        )
-
     v_conv = core(1e-13, 1e-16)["max_abs_psi_a"]
     v_conv_ref = ref(1e-13, 1e-16)[0]
     rows = []
@@ -112,7 +100,8 @@ def main(argv=None) -> int:
         r = core(rtol, atol)
         t_ref = _median_time(lambda rtol=rtol, atol=atol: ref(rtol, atol), rep_ref)
         t_core = _median_time(lambda rtol=rtol, atol=atol: core(rtol, atol), rep_fast, 200)
-        t_wrap = _median_time(lambda rtol=rtol, atol=atol: wrapped(rtol, atol), rep_fast, 50)
+        e = exp.replace(window="through-snap", rtol=rtol, atol=atol)
+        t_wrap = _median_time(lambda e=e: run_fast(e), rep_fast, 50)
         rows.append(
             {
                 "rtol": rtol,
@@ -124,7 +113,7 @@ def main(argv=None) -> int:
                 "fast_steps": int(r["nstep"]),
                 "fast_nfev": int(r["nfev"]),
                 "core_us": t_core * 1e6,
-                "integrate_fast_us": t_wrap * 1e6,
+                "run_fast_us": t_wrap * 1e6,
                 "speedup_core": t_ref / t_core,
             }
         )
@@ -132,23 +121,13 @@ def main(argv=None) -> int:
     # 10,000 (rate x phase) runs, rtol 1e-8.
     rates = np.geomspace(0.05, 3.0, 100)
     phases = phase_grid(100)
-    exp_s = Experiment(rate=1.0, mu0=0.35, dalpha=1e-3, psi_a0=1e-3)
-    ys = exp_s.initial_states(rates[:, None] / exp_s.unit_scale, phases[None, :])
-    ys = np.ascontiguousarray(ys.reshape(-1, ys.shape[-1]))
-    rnat = np.repeat(rates / exp_s.unit_scale, phases.size)
+    exp_s = Experiment(rate=1.0, mu0=0.35, dalpha=1e-3, psi_a0=1e-3, rtol=1e-8, atol=1e-11)
+    cases = batch_arguments(
+        exp_s, rate=np.repeat(rates, phases.size), phase=np.tile(phases, rates.size)
+    )
 
     def batch(n_threads):
-        return integrate_fast_batch(
-            "linear",
-            ys,
-            params,
-            mu0=0.35,
-            rate_natural=rnat,
-            t_osc=exp_s.t_osc,
-            rtol=1e-8,
-            atol=1e-11,
-            n_threads=n_threads,
-        )
+        return run_batch(cases, n_threads=n_threads)
 
     res1 = batch(1)
     res2 = batch(args.threads)
@@ -172,14 +151,14 @@ def main(argv=None) -> int:
         rep_s,
     )
     sweep_info = {
-        "n_runs": int(ys.shape[0]),
+        "n_runs": cases.n,
         "rtol": 1e-8,
         "threads": args.threads,
         "batch_1_thread_s": t_b1,
         "batch_threads_s": t_bn,
         "thread_speedup": t_b1 / t_bn,
         "sweep_end_to_end_s": t_sw,
-        "per_run_us_threads": t_bn / ys.shape[0] * 1e6,
+        "per_run_us_threads": t_bn / cases.n * 1e6,
         "mean_steps": float(np.mean(res1["nstep"])),
         "threads_bitwise_identical": identical,
     }
@@ -217,7 +196,7 @@ def main(argv=None) -> int:
         print(
             f"{r['rtol']:7.0e} | {r['ref_rel_err']:9.2e} {r['ref_steps']:5d} "
             f"{r['ref_ms']:7.2f} | {r['fast_rel_err']:9.2e} {r['fast_steps']:5d} "
-            f"{r['fast_nfev']:5d} {r['core_us']:8.1f} {r['integrate_fast_us']:8.1f} | "
+            f"{r['fast_nfev']:5d} {r['core_us']:8.1f} {r['run_fast_us']:8.1f} | "
             f"{r['speedup_core']:7.0f}"
         )
     s = sweep_info

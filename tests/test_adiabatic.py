@@ -59,17 +59,8 @@ def test_the_adiabatic_start_lies_on_its_own_slow_manifold():
     hi = Experiment(rate=r, time_unit="natural", mu0=0.6, protocol="adiabatic")
     lo = hi.replace(mu0=0.4)
     t_end = (0.6 - 0.4) / r
-    out = dynamics.integrate_fast(
-        "linear",
-        hi.y0,
-        hi.params(0.6),
-        mu0=0.6,
-        rate_natural=r,
-        window=(0.0, t_end),
-        rtol=1e-13,
-        atol=1e-15,
-        require_snap=False,
-    )
+    # mu = 0.6 - r t (the law of the adiabatic protocol) from the adiabatic start at 0.6
+    out = dynamics.run_fast(hi.replace(window=(0.0, t_end), rtol=1e-13, atol=1e-15))
     np.testing.assert_allclose(out["y_final"], lo.y0, rtol=0, atol=1e-10)
     # ... whereas the first-order slow-manifold start at mu0 = 0.4 is off by O(r^2)
     first = lo.replace(protocol="slow-manifold").y0

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from truss import ParameterError, load_model
-from truss.dynamics import Experiment, available_models, critical_rate, integrate_fast, min_f
+from truss.dynamics import Experiment, available_models, critical_rate, min_f, run_fast
 
 T_OSC = 9.477
 
@@ -121,17 +121,7 @@ def test_min_f_agrees_with_the_compiled_path(crit):
     for factor in (0.9, 1.0, 1.1):
         e = _experiment(crit.rate_natural * factor)
         ref, t_ref, _ = min_f(e)
-        out = integrate_fast(
-            "linear",
-            e.y0,
-            e.params(e.mu0),
-            mu0=e.mu0,
-            rate_natural=e.rate_natural,
-            protocol="slow-manifold",
-            window="to-snap",
-            rtol=1e-12,
-            atol=1e-14,
-        )
+        out = run_fast(e)  # slow-manifold start, window to-snap, rtol 1e-12
         # both at rtol 1e-12: min f (|f| ≲ 0.02) agrees to ~1e-11 absolute
         assert out["f_min"] == pytest.approx(ref, abs=1e-10)
         assert out["t_fmin"] == pytest.approx(t_ref, rel=1e-6)

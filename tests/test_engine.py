@@ -16,8 +16,9 @@ import numpy as np
 import pytest
 
 import truss
-from truss import dynamics, engine, statics
+from truss import _odecore, dynamics, engine, statics
 from truss.constants import BETA, L0C, T_OSC
+from truss.dynamics._protocols import T_STOP_EXTRA, t_stop
 from truss.engine import (
     AccuracyNotMet,
     PowerLaw,
@@ -350,20 +351,24 @@ def test_lean_fast_path_matches_the_full_core_call_bit_for_bit():
     first = dynamics.run_fast(e)
     assert e.fast_arguments is e.fast_arguments  # validated once per experiment
     c = e.coefficients
-    full = dynamics.integrate_fast(
+    # the core called with arguments written out from the experiment's definition
+    full = _odecore.run(
         e.model,
-        e.y0,
-        e.params(e.mu0),
+        np.array(e.y0),
+        np.array(e.params(e.mu0), dtype=float),
         mu0=e.mu0,
-        rate_natural=e.rate_natural,
-        protocol=e.protocol,
-        window=e.window,
-        t_osc=e.t_osc,
-        rtol=e.rtol,
-        atol=e.atol,
-        fcoef=(c["b1"], c["b2"], c["b3"]),
-        trajectory=False,
+        rate=e.rate / T_OSC,
+        law="linear",  # the adiabatic start's law: mu = mu0 - r t
+        t_end=t_stop(e.mu0, e.rate / T_OSC, "adiabatic"),
+        window="first-stroke",
+        t_after=T_STOP_EXTRA,
+        rtol=1e-10,
+        atol=1e-12,
+        b1=c["b1"],
+        b2=c["b2"],
+        b3=c["b3"],
     )
+    full["y_final"] = full["y_final"][0]
     for key in ("max_abs_psi_a", "t_max", "t_snap", "f_min", "t_final", "nfev"):
         assert first[key] == full[key], key
     assert np.array_equal(first["y_final"], full["y_final"])

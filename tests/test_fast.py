@@ -19,10 +19,11 @@ from truss.dynamics import (  # noqa: E402
     Experiment,
     available_models,
     critical_rate,
-    integrate_fast,
-    integrate_fast_batch,
+    run_fast,
+    run_fast_batch,
     simulate,
 )
+from truss.dynamics._fast import _integrate_fast  # noqa: E402
 
 
 def test_every_model_is_compiled_into_the_fast_path():
@@ -148,19 +149,10 @@ def test_min_f_changes_sign_at_the_critical_rate(rate_c):
     # above the 1e-12 integration error at rtol 1e-12).
     exp = Experiment(rate=rate_c.rate, mu0=rate_c.mu0, protocol=rate_c.protocol)
     y0 = exp.y0
-    p = exp.params(exp.mu0)
     fmins = []
     for rel in (-1e-6, 1e-6):
-        out = integrate_fast(
-            "linear",
-            y0,
-            p,
-            mu0=exp.mu0,
-            protocol=exp.protocol,
-            rate_natural=exp.rate_natural * (1 + rel),
-            rtol=1e-12,
-            atol=1e-14,
-        )
+        near = exp.replace(rate=exp.rate * (1 + rel), rtol=1e-12, atol=1e-14)
+        out = run_fast(near, y0=y0)  # the start of the critical rate
         fmins.append(out["f_min"])
     assert fmins[0] < 0 < fmins[1], fmins
 
@@ -177,31 +169,20 @@ def test_sign_of_imperfection_flips_psi_a():
     # integrator takes the same steps (the error norm uses |y|), so bitwise equal magnitudes.
     exp_p = Experiment(rate=0.3, dalpha=1e-2)
     exp_m = Experiment(rate=0.3, dalpha=-1e-2)
-    outs = []
-    for exp in (exp_p, exp_m):
-        outs.append(
-            integrate_fast(
-                "linear",
-                exp.y0,
-                exp.params(exp.mu0),
-                mu0=exp.mu0,
-                rate_natural=exp.rate_natural,
-            )
-        )
+    outs = [run_fast(exp) for exp in (exp_p, exp_m)]
     assert outs[0]["max_abs_psi_a"] == outs[1]["max_abs_psi_a"]
     assert outs[0]["psi_a_at_max"] == -outs[1]["psi_a_at_max"]
 
 
 def test_batch_equals_serial_exactly_on_the_truss(rng):
-    exp = Experiment(rate=0.2, dalpha=1e-3, psi_a0=1e-3)
-    rates = rng.uniform(0.02, 0.3, 40)
+    exp = Experiment(
+        rate=0.2, time_unit="natural", dalpha=1e-3, psi_a0=1e-3, window="through-snap", rtol=1e-9
+    )
+    rates = rng.uniform(0.02, 0.3, 40)  # per natural time
     phases = rng.uniform(0, 2 * np.pi, 40)
-    y0 = exp.initial_states(rates, phases)
-    p = np.asarray(exp.params(exp.mu0))
-    kw = dict(mu0=exp.mu0, window="through-snap", t_osc=exp.t_osc, rtol=1e-9, atol=1e-12)
-    batch = integrate_fast_batch("linear", y0, p, rate_natural=rates, n_threads=2, **kw)
+    batch = run_fast_batch(exp, rate=rates, phase=phases, n_threads=2)
     for i in (0, 17, 39):
-        one = integrate_fast("linear", y0[i], p, rate_natural=rates[i], **kw)
+        one = run_fast(exp.replace(rate=rates[i], phase=phases[i]))
         for key in ("max_abs_psi_a", "t_snap", "t_max", "f_min", "nstep", "nfev"):
             assert batch[key][i] == one[key], key
         np.testing.assert_array_equal(batch["y_final"][i], one["y_final"])
@@ -218,17 +199,21 @@ def test_exact_model_fast_path_matches_solve_ivp_on_generated_rhs():
     alpha, mu0, r = 0.05, 0.35, 0.05
     p = np.array([mu0, 1e-2, alpha, 0.11, 0.655])
     y0 = np.asarray(mod.from_reduced(np.array([-1.2, 0.01, 0.0, 0.0]), *p), dtype=float)
-    out = integrate_fast(
-        "exact",
-        y0,
-        p,
+    exp = Experiment(
+        rate=r,
+        time_unit="natural",
         mu0=mu0,
-        rate_natural=r,
+        dalpha=1e-2,
+        model="exact",
+        alpha=alpha,
+        beta=0.11,
+        l0c=0.655,
         window=(0.0, 3.0),
         rtol=1e-11,
         atol=1e-13,
-        require_snap=False,
     )
+    assert np.array_equal(exp.params(mu0), p)
+    out = run_fast(exp, y0=y0)  # a window pair: no snap required
     sol = solve_ivp(
         lambda t, y: mod.rhs(t, y, mu0 - r * t, *p[1:]),
         (0.0, 3.0),
@@ -243,8 +228,8 @@ def test_exact_model_fast_path_matches_solve_ivp_on_generated_rhs():
 @pytest.mark.parametrize(
     ("kw", "match"),
     [
-        ({"rate_natural": 0.0}, "rate"),
-        ({"rate_natural": -0.1}, "rate"),
+        ({"rate": 0.0}, "rate"),
+        ({"rate": -0.1}, "rate"),
         ({"t_end": 0.0}, "t_end"),
         ({"rtol": 1.0}, "rtol"),
         ({"rtol": 0.0}, "rtol"),
@@ -256,11 +241,11 @@ def test_exact_model_fast_path_matches_solve_ivp_on_generated_rhs():
     ],
 )
 def test_bad_input_raises_parameter_error(kw, match):
-    exp = Experiment(rate=0.3)
-    base = dict(mu0=exp.mu0, rate_natural=exp.rate_natural)
-    base.update(kw)
+    # the experiment's fields are checked by the experiment, t_end (not one) by the fast path
+    kw = dict(kw)
+    run = {"t_end": kw.pop("t_end")} if "t_end" in kw else {}
     with pytest.raises(ParameterError, match=match):
-        integrate_fast("linear", exp.y0, exp.params(exp.mu0), **base)
+        _integrate_fast(Experiment(rate=0.3).replace(**kw), **run)
 
 
 def test_non_finite_state_and_unknown_model_are_errors():
@@ -268,19 +253,17 @@ def test_non_finite_state_and_unknown_model_are_errors():
     y0 = np.array(exp.y0, dtype=float)
     y0[2] = np.inf
     with pytest.raises(ParameterError, match="finite"):
-        integrate_fast("linear", y0, exp.params(exp.mu0), mu0=0.35, rate_natural=0.03)
+        run_fast(exp, y0=y0)
     with pytest.raises(ParameterError, match="model"):
-        integrate_fast("cubic", y0, exp.params(exp.mu0), mu0=0.35, rate_natural=0.03)
+        run_fast(exp.replace(model="cubic"), y0=y0)
 
 
 def test_no_snap_is_an_error_not_a_silent_result():
     # t_end (natural time) before the snap: an error, not a result with NaN in it.
     exp = Experiment(rate=0.3)
-    y0, p = exp.y0, exp.params(exp.mu0)
-    kw = dict(mu0=0.35, rate_natural=exp.rate_natural, t_end=1.0)
     with pytest.raises(RuntimeError, match="no snap"):
-        integrate_fast("linear", y0, p, **kw)
-    out = integrate_fast("linear", y0, p, require_snap=False, **kw)
+        _integrate_fast(exp, t_end=1.0)
+    out = _integrate_fast(exp, t_end=1.0, require_snap=False)
     assert not out["snapped"] and np.isnan(out["t_snap"]) and out["t_final"] == 1.0
 
 
@@ -290,11 +273,9 @@ def test_named_windows_extend_past_t_end(window):
     # through-snap window still ends one t_osc after it, and the first stroke at its end, as
     # in the reference path (whose second segment runs there).
     exp = Experiment(rate=3.0, dalpha=1e-3, psi_a0=1e-3, window=window)
-    y0, p = exp.y0, exp.params(exp.mu0)
-    kw = dict(mu0=exp.mu0, rate_natural=exp.rate_natural, t_osc=exp.t_osc, window=window)
-    full = integrate_fast("linear", y0, p, **kw)
+    full = run_fast(exp)
     t_snap = full["t_snap"]
-    out = integrate_fast("linear", y0, p, t_end=t_snap + 0.1, **kw)
+    out = _integrate_fast(exp, t_end=t_snap + 0.1)
     assert out["t_snap"] == t_snap
     if window == "through-snap":
         assert out["t_final"] == t_snap + exp.t_osc
@@ -310,19 +291,9 @@ def test_fast_trajectory_matches_reference_dense_output():
     # component's magnitude over the trajectory).
     from truss.dynamics._reference import integrate
 
-    exp = Experiment(rate=0.1, dalpha=1e-3, psi_a0=1e-3, phase=0.4)
-    y0 = exp.y0
-    out = integrate_fast(
-        "linear",
-        y0,
-        exp.params(exp.mu0),
-        mu0=exp.mu0,
-        rate_natural=exp.rate_natural,
-        t_osc=exp.t_osc,
-        rtol=RTOL,
-        atol=ATOL,
-    )
-    ref = integrate(exp.replace(rtol=RTOL, atol=ATOL), y0)(out["t"])
+    exp = Experiment(rate=0.1, dalpha=1e-3, psi_a0=1e-3, phase=0.4, rtol=RTOL, atol=ATOL)
+    out = run_fast(exp, trajectory=True)
+    ref = integrate(exp, exp.y0)(out["t"])
     scale = np.abs(ref).max(axis=1, keepdims=True)
     err = np.abs(out["y"] - ref) / (ATOL + RTOL * scale)
     assert out["t"][-1] == out["window_end"]
@@ -336,13 +307,11 @@ def test_error_in_max_psi_a_is_proportional_to_the_tolerance():
     # DOP853's global error is not monotonic in rtol, so only a bound is meaningful), and the
     # tightest tolerance is 1e3 times more accurate than the loosest.
     exp = Experiment(rate=0.05, dalpha=1e-3, psi_a0=1e-3, phase=0.7)
-    y0, p = exp.y0, exp.params(exp.mu0)
-    kw = dict(mu0=exp.mu0, rate_natural=exp.rate_natural, t_osc=exp.t_osc, trajectory=False)
-    ref = integrate_fast("linear", y0, p, rtol=1e-13, atol=1e-16, **kw)
+    ref = run_fast(exp.replace(rtol=1e-13, atol=1e-16))
     assert 0 < ref["t_max"] < ref["t_snap"]  # an interior extremum, not an end point
     errs = []
     for rtol in (1e-7, 1e-9, 1e-11):
-        out = integrate_fast("linear", y0, p, rtol=rtol, atol=1e-3 * rtol, **kw)
+        out = run_fast(exp.replace(rtol=rtol, atol=1e-3 * rtol))
         errs.append(abs(out["max_abs_psi_a"] - ref["max_abs_psi_a"]) / ref["max_abs_psi_a"])
         assert errs[-1] < 10 * rtol, (rtol, errs[-1])
     assert errs[-1] < 1e-3 * errs[0]

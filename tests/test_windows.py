@@ -15,8 +15,9 @@ from scipy.integrate import solve_ivp
 
 from truss import ParameterError, codegen, statics
 from truss.constants import T_OSC
-from truss.dynamics import Experiment, integrate_fast, simulate
+from truss.dynamics import Experiment, simulate
 from truss.dynamics import _protocols as P
+from truss.dynamics._fast import _run_core
 
 RTOL, ATOL = 1e-10, 1e-13
 NEW_WINDOWS = ("first-stroke", "unstable-region", "to-zero")
@@ -186,7 +187,7 @@ def test_default_window_is_first_stroke():
 def test_fast_core_rejects_a_start_below_the_window_level():
     # The compiled core checks mu0 against the level where the window ends (the experiment
     # object cannot get there: mu0 > mu_c > b1/b2 > 0 is validated on construction).
-    exp = Experiment(rate=0.3)
-    kw = dict(rate_natural=exp.rate_natural, window="to-zero")
+    exp = Experiment(rate=0.3, window="to-zero")
+    model, params, kw, _, _ = exp.fast_arguments
     with pytest.raises(ParameterError, match="mu0 must be above the level"):
-        integrate_fast("linear", exp.y0, exp.params(exp.mu0), mu0=-0.1, **kw)
+        _run_core(model, exp.y0, params, {**kw, "mu0": -0.1})

@@ -33,6 +33,8 @@ __all__ = [
     "T_RAMP_MIN_T_OSC",
     "TAU_I_MAX",
     "ATOL_MIN",
+    "RTOL_RANGE",
+    "ATOL_RANGE",
 ]
 
 # Physical ranges of the truss parameters, shared by the API, the CLI and scene files (measured
@@ -77,6 +79,11 @@ T_RAMP_MIN_T_OSC: float = 1e-6
 #: Smallest absolute tolerance: below it DOP853's first step underflows (atol = 1e-320 fails at
 #: t = 0; 1e-30 computes, measured on both paths).
 ATOL_MIN: float = 1e-30
+#: The integrator tolerances of an experiment, on both paths (closed intervals; SciPy's error
+#: norm ``atol + rtol |y|``). ``rtol`` below 1e-15 is refused by the compiled core and raised to
+#: ``100 ε`` by SciPy; above 1e-2 (one percent per step) no reported value has a digit left.
+RTOL_RANGE: tuple[float, float] = (1e-15, 1e-2)
+ATOL_RANGE: tuple[float, float] = (ATOL_MIN, 1e-2)
 #: Largest start time τ_i of the critical equation (asymptotics API, CLI and scenes).
 TAU_I_MAX: float = 30.0
 

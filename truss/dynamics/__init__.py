@@ -8,9 +8,9 @@ Rates and times state their unit: ``time_unit="t_osc"`` (default) is the paper's
 One :class:`Experiment` describes an unloading experiment (truss, start, imperfection,
 precursor, window, numerical settings); :func:`simulate`, :func:`critical_rate`,
 :func:`phase_envelope`, :func:`min_f` and :func:`initial_state` accept one, or build one from
-their keywords. The compiled core is reached through :func:`integrate_fast` (one experiment, in
-natural time) and :func:`integrate_fast_batch` (many, on several threads), which
-:mod:`truss.sweeps` uses.
+their keywords. The compiled core runs experiments too: :func:`run_fast` (one) and
+:func:`run_fast_batch` (many, on several threads, as :mod:`truss.sweeps` and the critical rate's
+scan use it); their results are in natural time.
 """
 
 from ._critical import (
@@ -21,7 +21,7 @@ from ._critical import (
     min_f,
 )
 from ._experiment import INTEGRATORS, METHODS, TIME_UNITS, Experiment, as_experiment
-from ._fast import FAST_MODELS, available_models, integrate_fast, integrate_fast_batch, run_fast
+from ._fast import FAST_MODELS, available_models, run_fast, run_fast_batch
 from ._protocols import PROTOCOLS, WINDOWS, mu_of_t, mudot_of_t
 from ._section import DynamicsStudy, critical_rate_answer, study, validate_scene_section
 from ._simulate import PhaseEnvelope, SimulationResult, initial_state, phase_envelope, simulate
@@ -45,13 +45,12 @@ __all__ = [
     "critical_rate",
     "critical_rate_answer",
     "initial_state",
-    "integrate_fast",
-    "integrate_fast_batch",
     "min_f",
     "mu_of_t",
     "mudot_of_t",
     "phase_envelope",
     "run_fast",
+    "run_fast_batch",
     "simulate",
     "study",
     "validate_scene_section",

@@ -31,6 +31,7 @@ import numpy as np
 
 from .. import statics
 from ..validation import ParameterError
+from ._fast import integrate_segment
 
 __all__ = ["AdiabaticStart", "adiabatic_start", "TARGET", "MAX_LIFT"]
 
@@ -127,25 +128,19 @@ def _state_at_mu0(key, mu_s: float, r: float) -> np.ndarray:
     y_s = _slow_manifold(key, mu_s, r)
     if mu_s == mu0:
         return y_s
-    from ._fast import integrate_fast
-
     p = statics.param_vector(model, mu=mu_s, dalpha=dalpha, beta=beta, l0c=l0c, alpha=alpha)
-    t_end = (mu_s - mu0) / r
-    out = integrate_fast(
+    c = statics.coefficients(beta, l0c)
+    return integrate_segment(
         model,
         y_s,
         p,
         mu0=mu_s,
         rate_natural=r,
-        protocol="rest",  # the linear law μ = μ_s − r t̂; the initial state is y_s
-        window=(0.0, t_end),
-        t_end=t_end,
+        t_end=(mu_s - mu0) / r,
         rtol=PRE_RTOL,
         atol=PRE_ATOL,
-        require_snap=False,
-        trajectory=False,
+        fcoef=(c["b1"], c["b2"], c["b3"]),
     )
-    return np.asarray(out["y_final"], dtype=float)
 
 
 def _step(key, mu_s: float) -> float:

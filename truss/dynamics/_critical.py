@@ -31,7 +31,7 @@ from ..validation import (
 )
 from ._adiabatic import adiabatic_start
 from ._experiment import ERROR_SAFETY, Experiment, as_experiment
-from ._fast import available_models, integrate_fast, run_fast
+from ._fast import available_models, run_fast
 from ._protocols import mu_of_t, mudot_of_t
 from ._reference import Trajectory, integrate
 from ._roots import POINTS_PER_TURN, Scan, polish, scan_min_f
@@ -385,22 +385,7 @@ def _fast_probe(perfect: Experiment):
         if not available:
             fmin, kap, _, _ = _kappa(exp, r, y0)
             return fmin, kap
-        c = exp.coefficients
-        out = integrate_fast(
-            exp.model,
-            exp.y0 if y0 is None else y0,
-            exp.params(exp.mu0),
-            mu0=exp.mu0,
-            rate_natural=exp.rate_natural,
-            protocol=exp.protocol,
-            t_ramp=exp.t_ramp_natural,
-            window="to-snap",
-            t_osc=exp.t_osc,
-            rtol=exp.rtol,
-            atol=exp.atol,
-            fcoef=(c["b1"], c["b2"], c["b3"]),
-            trajectory=False,
-        )
+        out = run_fast(exp, y0=y0)
         t, psi = float(out["t_fmin"]), float(out["psi_s_at_fmin"])
         return float(out["f_min"]), _kappa_at_minimum(exp, t, psi)
 

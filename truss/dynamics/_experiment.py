@@ -25,10 +25,12 @@ from .. import statics
 from ..constants import BETA, L0C, T_OSC
 from ..validation import (
     ATOL_MIN,
+    ATOL_RANGE,
     DALPHA_MAX,
     MU0_MAX,
     PSI_A0_MAX,
     RATE_RANGE_T_OSC,
+    RTOL_RANGE,
     T_OSC_RANGE,
     T_RAMP_MAX_UNLOADINGS,
     T_RAMP_MIN_T_OSC,
@@ -107,8 +109,8 @@ class Experiment:
     time_unit : {"t_osc", "natural"}
         Unit of ``rate``, ``t_ramp``, a window pair and of the times reported.
     rtol, atol : float
-        Integrator tolerances (SciPy's error norm, both paths): rtol in (0, 1e-2], atol in
-        [1e-30, 1e-2].
+        Integrator tolerances (SciPy's error norm, both paths): rtol in [1e-15, 1e-2], atol in
+        [1e-30, 1e-2] (:data:`truss.validation.RTOL_RANGE`, :data:`~truss.validation.ATOL_RANGE`).
     method : {"reference", "fast"}
         SciPy ``solve_ivp`` or the compiled core (``truss._odecore``).
     integrator : {"DOP853", "RK45", "Radau", "BDF", "LSODA"}
@@ -253,12 +255,16 @@ class Experiment:
         return statics.coefficients(self.beta, self.l0c)
 
     @cached_property
-    def _param_template(self) -> tuple[list, int]:
-        values = {"mu": self.mu0, "dalpha": self.dalpha, "beta": self.beta, "l0c": self.l0c}
-        if self.alpha is not None:
-            values["alpha"] = self.alpha
-        names = self.module.PARAMS
-        return [values[n] for n in names], names.index("mu")
+    def _param_template(self) -> tuple[tuple, int]:
+        p = statics.param_vector(
+            self.model,
+            mu=self.mu0,
+            dalpha=self.dalpha,
+            beta=self.beta,
+            l0c=self.l0c,
+            alpha=self.alpha,
+        )
+        return p, self.module.PARAMS.index("mu")
 
     def params(self, mu: float) -> tuple:
         """The generated model's parameter tuple (its ``PARAMS`` order) at end-shortening ``mu``."""
@@ -285,12 +291,12 @@ class Experiment:
         return y
 
     @cached_property
-    def fast_arguments(self) -> tuple:
-        """The compiled core's validated arguments for this experiment
-        (:func:`truss.dynamics.run_fast`), built once."""
-        from ._fast import fast_arguments
+    def fast_arguments(self):
+        """The compiled core's arguments for this experiment (natural time), built once for
+        :func:`truss.dynamics.run_fast` (:func:`truss.dynamics._fast.core_arguments`)."""
+        from ._fast import core_arguments  # _fast imports this module
 
-        return fast_arguments(self)
+        return core_arguments(self)
 
     def initial_states(self, rate_natural=None, phase=None) -> np.ndarray:
         """States at ``t̂ = 0`` broadcast over ``rate_natural`` (per natural time) and ``phase``
@@ -359,8 +365,8 @@ def _validated(e: Experiment) -> dict:
                 f"{WINDOW_MAX_UNLOADINGS:g} times the time at which mu reaches {MU_STOP:g} "
                 f"(plus {T_STOP_EXTRA:g} natural time units) at this rate (got {v['window'][1]!r})"
             )
-    v["rtol"] = as_in_range("rtol", e.rtol, 0.0, 1e-2, lo_open=True)
-    v["atol"] = as_in_range("atol", e.atol, ATOL_MIN, 1e-2)
+    v["rtol"] = as_in_range("rtol", e.rtol, *RTOL_RANGE)
+    v["atol"] = as_in_range("atol", e.atol, *ATOL_RANGE)
     v["method"] = as_choice("method", e.method, METHODS)
     v["integrator"] = as_choice("integrator", e.integrator, INTEGRATORS)
     if not isinstance(e.error_estimate, bool | np.bool_):

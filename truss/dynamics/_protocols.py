@@ -253,15 +253,16 @@ def precursor_offsets(psi_a0, phase, omega_a):
     return psi_a0 * np.cos(phase), -psi_a0 * np.asarray(omega_a, dtype=float) * np.sin(phase)
 
 
-def t_stop(mu0: float, rate: float, protocol: str, t_ramp: float = 0.0) -> float:
+def t_stop(mu0, rate, protocol: str, t_ramp=0.0):
     """Natural time by which an experiment must have snapped (else it is an error).
 
-    ``(μ0 - MU_STOP)/r (+ T/2 for "ramp") + T_STOP_EXTRA``; ``r`` per natural time.
+    ``(μ0 - MU_STOP)/r (+ T/2 for "ramp") + T_STOP_EXTRA``; ``r`` per natural time, ``T`` the
+    ramp's duration in natural time. Vectorised: a float for scalars, else an array.
     """
     t = (mu0 - MU_STOP) / rate + T_STOP_EXTRA
     if protocol == "ramp":
-        t += 0.5 * t_ramp
-    return float(t)
+        t = t + 0.5 * t_ramp
+    return float(t) if np.ndim(t) == 0 else t
 
 
 def window_end(window: str, t_snap: float, t_osc: float) -> float:

@@ -19,7 +19,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from .. import statics
-from ._fast import integrate_fast_batch
+from ._fast import run_fast_batch
 
 __all__ = ["Scan", "scan_min_f", "polish", "POINTS_PER_TURN", "ADIABATIC_POINTS"]
 
@@ -76,20 +76,7 @@ def scan_min_f(perfect, lo: float, hi: float, *, points_per_turn: int = POINTS_P
     window ``"to-snap"``; the runs go through the compiled batch on every core.
     """
     rates, step = _grid(perfect, lo, hi, points_per_turn)
-    y0 = perfect.initial_states(rates, 0.0)
-    out = integrate_fast_batch(
-        perfect.model,
-        y0,
-        np.asarray(perfect.params(perfect.mu0), dtype=float),
-        mu0=perfect.mu0,
-        rate_natural=rates,
-        protocol=perfect.protocol,
-        t_ramp=perfect.t_ramp_natural,
-        window="to-snap",
-        t_osc=perfect.t_osc,
-        rtol=perfect.rtol,
-        atol=perfect.atol,
-    )
+    out = run_fast_batch(perfect, rate=rates)
     return Scan(rates, np.asarray(out["f_min"], dtype=float), step)
 
 

@@ -3,8 +3,9 @@
 Every grid point is the experiment of :func:`truss.dynamics.simulate` with the template's
 fields and the point's rate, ``δα̂``, ``ψ_A⁰`` and phase (same protocol definitions, same
 initial state from :func:`truss.dynamics.initial_state`). The compiled path integrates a whole
-block in one call of :func:`truss.dynamics.integrate_fast_batch`; a block whose batch fails is
-rerun case by case so that only the failing points are recorded as failed.
+block in one call of :func:`truss.dynamics.run_fast_batch` (the block's experiments with the
+points' rates and phases); a block whose batch fails is rerun case by case so that only the
+failing points are recorded as failed.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..dynamics import integrate_fast_batch
+from ..dynamics._fast import BatchArguments, batch_arguments, run_batch
 from ._definition import SweepDefinition
 
 __all__ = ["variables", "coords", "dataset_attrs", "compute_block", "locate"]
@@ -220,51 +221,23 @@ def _block_axes(g: Grid, sl):
     return [np.arange(s.start, s.stop) for s in sl]
 
 
-def _fast_inputs(g: Grid, sl):
-    """Initial states, parameter vectors and natural rates of the block, flattened in C order."""
+def _fast_inputs(g: Grid, sl) -> BatchArguments:
+    """The compiled batch's arguments of the block: its points in C order, each the experiment
+    of its ``(δα̂, amplitude)`` with the point's rate and phase."""
     ir, jd, ka, ip = _block_axes(g, sl)
-    shape = (ir.size, jd.size, ka.size, ip.size)
-    y0 = params = None
-    for a, j in enumerate(jd):
-        for b, k in enumerate(ka):
-            exp = g.exp(int(j), int(k))
-            y = exp.initial_states(g.rates_nat[ir][:, None], g.phases[ip][None, :])
-            p = np.asarray(exp.params(exp.mu0), dtype=float)
-            if y0 is None:
-                y0 = np.empty(shape + (y.shape[-1],))
-                params = np.empty(shape + (p.size,))
-            y0[:, a, b] = y
-            params[:, a, b] = p
-    n = int(np.prod(shape))
-    rate = np.broadcast_to(g.rates_nat[ir][:, None, None, None], shape).reshape(n)
-    return y0.reshape(n, -1), params.reshape(n, -1), np.ascontiguousarray(rate)
+    exps = [g.exp(int(j), int(k)) for j in jd for k in ka]
+    cases = [e for _ in ir for e in exps for _ in ip]
+    rate = np.repeat(g.rates[ir], len(exps) * ip.size)
+    phase = np.tile(g.phases[ip], ir.size * len(exps))
+    return batch_arguments(cases, rate=rate, phase=phase)
 
 
-def _batch(exp, y0, params, rate, n_threads):
-    out = integrate_fast_batch(
-        exp.model,
-        y0,
-        params,
-        mu0=exp.mu0,
-        rate_natural=rate,
-        protocol=exp.protocol,
-        t_ramp=exp.t_ramp_natural,
-        window=exp.window_natural,
-        t_osc=exp.t_osc,
-        rtol=exp.rtol,
-        atol=exp.atol,
-        n_threads=n_threads,
-        require_snap=False,
-    )
-    return out
-
-
-def _batch_or_cases(exp, y0, params, rate, n_threads, failed: dict, what: str):
+def _batch_or_cases(args: BatchArguments, n_threads, failed: dict, what: str):
     """One batch; if the core fails on some case, the cases one by one (the failures recorded
     in ``failed``); cases without a snap are recorded as failed too."""
-    n = y0.shape[0]
+    n = args.n
     try:
-        res = _batch(exp, y0, params, rate, n_threads)
+        res = run_batch(args, n_threads=n_threads, require_snap=False)
     except RuntimeError:
         res = None
     if res is None:
@@ -276,13 +249,13 @@ def _batch_or_cases(exp, y0, params, rate, n_threads, failed: dict, what: str):
         res["mu_final"] = np.full(n, np.nan)
         for i in range(n):
             try:
-                one = _batch(exp, y0[i : i + 1], params[i : i + 1], rate[i : i + 1], 1)
+                one = run_batch(args.take(slice(i, i + 1)), n_threads=1, require_snap=False)
             except RuntimeError as exc:
                 failed.setdefault(i, f"{what}{_strip_case(str(exc))}")
                 continue
             for key, column in res.items():
                 column[i] = one[key][0]
-    if not isinstance(exp.window, str):  # a window pair does not need the snap (simulate)
+    if args.shared["window"] == "interval":  # a window pair does not need the snap (simulate)
         return res
     for i in np.nonzero(~np.asarray(res["snapped"], dtype=bool))[0]:
         if int(i) not in failed:
@@ -310,17 +283,14 @@ def _strip_case(msg: str) -> str:
 
 
 def _fast_block(g: Grid, sl, n_threads):
-    y0, params, rate = _fast_inputs(g, sl)
-    exp0 = g.exp(int(sl[1].start), int(sl[2].start))
+    args = _fast_inputs(g, sl)
     failed: dict[int, str] = {}
-    res = _batch_or_cases(exp0, y0, params, rate, n_threads, failed, "")
+    res = _batch_or_cases(args, n_threads, failed, "")
     raw = {k: np.asarray(res[k]) for k in FAST_KEYS}
     if g.error_estimate:
-        tight = _batch_or_cases(
-            exp0.tightened(), y0, params, rate, n_threads, failed, "error-estimate run: "
-        )
+        tight = _batch_or_cases(args.tightened(), n_threads, failed, "error-estimate run: ")
         for k in ERROR_VALUES:
-            raw[f"{k}_error"] = exp0.estimated_error(res[k], tight[k])
+            raw[f"{k}_error"] = args.experiment.estimated_error(res[k], tight[k])
     return raw, failed
 
 
