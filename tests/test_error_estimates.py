@@ -85,8 +85,10 @@ def test_estimated_error_definition():
     r = simulate(exp)
     t = simulate(tight)
     assert r.errors["t_snap"] == 2 * abs(r.t_snap - t.t_snap)
-    assert r.max_abs_psi_a_error == r.errors["max_abs_psi_a"]
-    assert r.amplification_error is None and r.growth_error is None  # no psi_a0, no dalpha
+    assert r.errors["max_abs_psi_a"] == 2 * abs(r.max_abs_psi_a - t.max_abs_psi_a)
+    assert r.errors["amplification"] is None and r.errors["growth"] is None  # no psi_a0, dalpha
+    assert set(r.errors) == set(S.ERROR_KEYS)
+    assert simulate(exp.replace(error_estimate=False)).errors == {}  # no estimate: none
     # the values are those of the run at the experiment's own tolerances
     assert r.max_abs_psi_a == simulate(exp.replace(error_estimate=False)).max_abs_psi_a
 
@@ -118,9 +120,10 @@ def test_sweep_error_variables_equal_those_of_simulate(method):
     assert ds["at_window_end"].dtype == bool
     pt = ds.isel(rate=1, dalpha=0, gamma=0, phase=1)
     one = simulate(1.0, dalpha=1e-3, psi_a0=1e-3, phase=float(pt.phase), method=method, rtol=1e-10)
-    assert float(pt.max_abs_psi_a_error) == pytest.approx(one.max_abs_psi_a_error, rel=1e-6)
-    assert float(pt.t_snap_error) == pytest.approx(one.t_snap_error, rel=1e-6, abs=1e-15)
-    assert float(pt.growth_error) == pytest.approx(one.growth_error, rel=1e-6)
+    e = one.errors
+    assert float(pt.max_abs_psi_a_error) == pytest.approx(e["max_abs_psi_a"], rel=1e-6)
+    assert float(pt.t_snap_error) == pytest.approx(e["t_snap"], rel=1e-6, abs=1e-15)
+    assert float(pt.growth_error) == pytest.approx(e["growth"], rel=1e-6)
     assert ds["t_snap_error"].attrs["units"] == "t_osc"
     off = sweep([0.1], method=method, error_estimate=False, **kw)
     assert not any(name.endswith("_error") for name in off.data_vars)

@@ -127,7 +127,7 @@ def test_fast_agrees_with_reference_on_hard_cases(case):
         # The location of a maximum is only determined to sqrt of the value's error.
         assert abs(fast.t_max - ref.t_max) < 1e-4 * max(1.0, ref.t_max)
     if fast.amplification is not None:
-        assert fast.amplification == fast.max_abs_psi_a / fast.psi_a0
+        assert fast.amplification == fast.max_abs_psi_a / fast.experiment.psi_a0
 
 
 @pytest.fixture(scope="module")

@@ -100,7 +100,7 @@ def test_natural_time_units_describe_the_same_experiment(
     a = _run(rate, t_ramp=t_ramp, window=window, **kw)
     natural_window = window if isinstance(window, str) else (0.0, window[1] * t_osc)
     b = _run(rate / t_osc, time_unit="natural", t_ramp=t_ramp * t_osc, window=natural_window, **kw)
-    assert b.rate_natural == pytest.approx(a.rate_natural, rel=1e-15)
+    assert b.experiment.rate_natural == pytest.approx(a.experiment.rate_natural, rel=1e-15)
     assert _err(b.max_abs_psi_a, a.max_abs_psi_a) < BUDGET
     assert b.t_max == pytest.approx(a.t_max * t_osc, rel=1e-8, abs=1e-9)
     assert b.window[1] == pytest.approx(a.window[1] * t_osc, rel=1e-9)

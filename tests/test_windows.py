@@ -120,7 +120,7 @@ def test_mu_windows_may_end_before_the_snap(case):
     c = exp.coefficients
     for window, level in (("unstable-region", c["b1"] / c["b2"]), ("to-zero", 0.0)):
         res = simulate(exp.replace(window=window))
-        assert res.mu0 - exp.rate_natural * res.window[1] == pytest.approx(level, abs=1e-14)
+        assert exp.mu0 - exp.rate_natural * res.window[1] == pytest.approx(level, abs=1e-14)
         if ends[window] < ends["t_snap"]:
             assert res.window[1] < res.t_snap and res.mu_snap < level
             assert res.trajectory.t_end == pytest.approx(res.t_snap_natural, rel=1e-15)

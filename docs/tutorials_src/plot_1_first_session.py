@@ -51,7 +51,7 @@ print(res)
 # ``replace`` gives a changed copy; a bad value is one clear error naming the field:
 
 faster = dynamics.simulate(exp.replace(rate=0.5))
-print(f"max|psi_A| = {faster.max_abs_psi_a:.6g} ± {faster.max_abs_psi_a_error:.1g}")
+print(f"max|psi_A| = {faster.max_abs_psi_a:.6g} ± {faster.errors['max_abs_psi_a']:.1g}")
 try:
     exp.replace(rate=-1)
 except truss.ParameterError as err:

@@ -107,7 +107,7 @@ def window_end_warning(what: str, window: str) -> str:
 
 
 def _pm(res, key: str) -> str:
-    err = getattr(res, f"{key}_error")
+    err = res.errors.get(key)
     return "" if err is None else f" +- {err:.2g}"
 
 
@@ -141,14 +141,14 @@ def _main(args) -> int:
     out["experiment"] = exp.as_dict()
     if res.at_window_end:
         what = f"max|psi_A| (at t = {res.t_max:.6g} {exp.time_unit})"
-        print(window_end_warning(what, res.window_name), file=sys.stderr)
+        print(window_end_warning(what, out["window_name"]), file=sys.stderr)
     if args.json:
         print_json(out)
         return 0
     u = exp.time_unit
     print(
-        f"model {res.model}, protocol {res.protocol}, rate {res.rate:g} per {u} "
-        f"({res.rate_natural:.6g} per natural time), mu0 = {res.mu0:g}"
+        f"model {exp.model}, protocol {exp.protocol}, rate {exp.rate:g} per {u} "
+        f"({exp.rate_natural:.6g} per natural time), mu0 = {exp.mu0:g}"
     )
     print(
         f"t_snap      = {res.t_snap:.10g}{_pm(res, 't_snap')} ({u})   "
@@ -156,7 +156,7 @@ def _main(args) -> int:
     )
     print(
         f"max|psi_A|  = {res.max_abs_psi_a:.10g}{_pm(res, 'max_abs_psi_a')} at t = "
-        f"{res.t_max:.10g}{_pm(res, 't_max')} ({u}), window {res.window_name} "
+        f"{res.t_max:.10g}{_pm(res, 't_max')} ({u}), window {out['window_name']} "
         f"[{res.window[0]:g}, {res.window[1]:.6g}]{' (its end)' if res.at_window_end else ''}"
     )
     if res.amplification is not None:
@@ -166,7 +166,7 @@ def _main(args) -> int:
         )
     if res.growth is not None:
         print(f"growth G = max|psi_A|/dalpha = {res.growth:.10g}{_pm(res, 'growth')}")
-    if res.errors is not None:
+    if res.errors:
         print("(+- : estimated integration error, 2 |value(tol) - value(tol/100)|)")
     if "phase_envelope" in out:
         e = out["phase_envelope"]

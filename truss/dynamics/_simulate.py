@@ -6,8 +6,10 @@ import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import minimize_scalar
 
 from .. import statics
+from .._display import block, number, per_time
 from ..validation import ParameterError, as_int_in_range
 from ._experiment import Experiment, as_experiment
 from ._fast import run_fast
@@ -36,30 +38,33 @@ ERROR_KEYS: tuple[str, ...] = (
 
 @dataclass(frozen=True)
 class SimulationResult:
-    """Outcome of one unloading experiment.
+    """Outcome of one unloading experiment: its outputs, the experiment, the error estimates.
 
-    Times are in ``time_unit`` (``"t_osc"``: the paper's ``t̃ = t̂/t_osc``; ``"natural"``: ``t̂``);
-    the ``*_natural`` fields are in natural time. Velocities in ``y``/``psi`` are derivatives with
-    respect to natural time.
+    What was run (rate, start, imperfection, precursor, protocol, window, model, tolerances,
+    method, ``time_unit``) is the :attr:`experiment`'s: ``res.experiment.rate`` and so on. Times
+    are in its ``time_unit`` (``"t_osc"``: the paper's ``t̃ = t̂/t_osc``; ``"natural"``: ``t̂``);
+    the ``*_natural`` values are in natural time. Velocities in ``y``/``psi`` are derivatives
+    with respect to natural time.
 
     Attributes
     ----------
     t : ndarray
-        Integrator step times (``time_unit``).
+        Integrator step times (``time_unit``); on the fast path only the start and the end of
+        the run.
     y : ndarray
         Model states at ``t``, shape ``(NSTATE, len(t))`` (model coordinates).
     psi : ndarray
         Reduced states ``(ψ_S, ψ_A, dψ_S/dt̂, dψ_A/dt̂)`` at ``t``, shape ``(4, len(t))``.
     t_snap, t_snap_natural : float or None
-        First upward zero crossing of ψ_S (None only for a custom window that ends before it).
+        First upward zero crossing of ψ_S, in ``time_unit`` and in natural time (None only for
+        a window pair that ends before it).
     mu_snap : float or None
-        μ at the snap.
+        μ at the snap (dimensionless).
     window : tuple of float
-        The window of the maximum, ``(start, end)`` in ``time_unit``.
-    window_name : str
-        A named window of :mod:`truss.dynamics._protocols` or ``"custom"``.
+        The window of the maximum, ``(start, end)`` in ``time_unit`` (the end of a named
+        window is located on the trajectory).
     max_abs_psi_a : float
-        max |ψ_A| over the window (dense output + root of dψ_A/dt̂).
+        max |ψ_A| over the window (dense output + root of dψ_A/dt̂; ψ_A in units of α).
     t_max : float
         Time of that maximum (``time_unit``).
     at_window_end : bool
@@ -67,24 +72,25 @@ class SimulationResult:
         tolerance): ``|ψ_A|`` was still growing when the window closed, so the value measures
         the window rather than the physics.
     amplification : float or None
-        ``max|ψ_A| / ψ_A⁰`` (None if ψ_A⁰ = 0).
+        ``max|ψ_A| / ψ_A⁰`` (dimensionless; None if ψ_A⁰ = 0).
     growth : float or None
-        ``max|ψ_A| / δα̂`` (None if δα̂ = 0; signed by δα̂).
-    rate, rate_natural : float
-        The unloading rate per ``time_unit`` and per natural time.
-    protocol, model, time_unit, method : str
+        ``max|ψ_A| / δα̂`` (dimensionless; None if δα̂ = 0; signed by δα̂).
+    experiment : Experiment
+        The experiment that produced the result.
     trajectory : Trajectory or None
         Dense solution (natural time), reference method only.
-    experiment : Experiment or None
-        The experiment that produced the result.
-    errors : dict or None
-        Estimated integration error of each headline value (:data:`ERROR_KEYS`, in the value's
-        unit; None where the value is None): ``2 |value(tol) - value(tol/100)|`` from a second
-        run at hundredfold tighter tolerances (:meth:`Experiment.tightened`,
-        :meth:`Experiment.estimated_error`), a bound of the error of this run when the
-        integration converges (measured against rtol 1e-13 on 1728 values: 1.6 to 2.6 times
-        the actual error in 98% of them, one at 0.42; tests/test_error_estimates.py). None with
-        ``Experiment.error_estimate=False``. Also as the attributes ``<name>_error``.
+    errors : dict
+        Estimated integration error of each headline value, by name (:data:`ERROR_KEYS`:
+        ``"max_abs_psi_a"``, ``"t_snap"``, ``"mu_snap"``, ``"t_max"``, ``"amplification"``,
+        ``"growth"``; in the value's unit, times in ``time_unit``): ``2 |value(tol) -
+        value(tol/100)|`` from a second run at hundredfold tighter tolerances
+        (:meth:`Experiment.tightened`, :meth:`Experiment.estimated_error`), a bound of the
+        error of this run when the integration converges (measured against rtol 1e-13 on 1728
+        values: 1.6 to 2.6 times the actual error in 98% of them, one at 0.42;
+        tests/test_error_estimates.py). With ``Experiment.error_estimate`` (the default) it
+        holds every key, None where the value itself is None (no precursor, no imperfection,
+        no snap in a window pair); without an estimate (``error_estimate=False``) it is empty,
+        so ``errors.get(name)`` is None.
     """
 
     t: np.ndarray
@@ -94,52 +100,32 @@ class SimulationResult:
     t_snap_natural: float | None
     mu_snap: float | None
     window: tuple
-    window_name: str
     max_abs_psi_a: float
     t_max: float
     at_window_end: bool
     amplification: float | None
     growth: float | None
-    rate: float
-    rate_natural: float
-    mu0: float
-    dalpha: float
-    psi_a0: float
-    phase: float
-    protocol: str
-    model: str
-    time_unit: str
-    method: str
+    experiment: Experiment
     trajectory: Trajectory | None = None
-    experiment: Experiment | None = None
-    errors: dict | None = None
-
-    def __getattr__(self, name):
-        # <key>_error for the keys of ERROR_KEYS (None without an estimate)
-        key = name.removesuffix("_error")
-        if name.endswith("_error") and key in ERROR_KEYS:
-            errors = self.__dict__.get("errors")
-            return None if errors is None else errors[key]
-        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+    errors: dict = dataclasses.field(default_factory=dict)
 
     def __repr__(self) -> str:
-        from .._display import block, number, per_time
-
-        e = self.errors or {}
-        unit = self.time_unit if self.time_unit == "t_osc" else "natural time"
+        exp, e = self.experiment, self.errors
+        unit = exp.time_unit if exp.time_unit == "t_osc" else "natural time"
         end = "  (at the window's end: still growing)" if self.at_window_end else ""
+        integrator = "DOP853" if exp.method == "fast" else exp.integrator
         return block(
-            f"SimulationResult ({self.model} model, {self.protocol} start, {self.method} path)",
+            f"SimulationResult ({exp.model} model, {exp.protocol} start, {exp.method} path)",
             [
-                ("rate", f"|μ̇| = {number(self.rate)} {per_time(self.time_unit)}"),
+                ("rate", f"|μ̇| = {number(exp.rate)} {per_time(exp.time_unit)}"),
                 (
                     "start",
-                    f"μ0 = {number(self.mu0)}, δα̂ = {number(self.dalpha)}, "
-                    f"ψ_A⁰ = {number(self.psi_a0)}, phase = {number(self.phase, digits=4)} rad",
+                    f"μ0 = {number(exp.mu0)}, δα̂ = {number(exp.dalpha)}, "
+                    f"ψ_A⁰ = {number(exp.psi_a0)}, phase = {number(exp.phase, digits=4)} rad",
                 ),
                 (
                     "window",
-                    f"{self.window_name}: [{number(self.window[0], digits=5)}, "
+                    f"{_window_name(exp)}: [{number(self.window[0], digits=5)}, "
                     f"{number(self.window[1], digits=5)}] {unit}",
                 ),
                 ("max|ψ_A|", number(self.max_abs_psi_a, e.get("max_abs_psi_a")) + end),
@@ -155,39 +141,45 @@ class SimulationResult:
                     f"t = {number(self.t_snap, e.get('t_snap'))} {unit}, "
                     f"μ = {number(self.mu_snap, e.get('mu_snap'))}",
                 ),
-                ("errors", "estimated (± above)" if self.errors else "not estimated"),
+                ("tolerance", f"rtol = {exp.rtol:.2g}, atol = {exp.atol:.2g} ({integrator})"),
+                ("errors", "estimated (± above)" if e else "not estimated"),
             ],
         )
 
     def summary(self) -> dict:
-        """JSON-able scalars (no arrays, no NaN): the values, ``at_window_end`` and the error
+        """JSON-able scalars (no arrays, no NaN): the values, ``at_window_end``, the
+        experiment's rate, start, protocol, model, time unit, method and window, and the error
         estimates ``<name>_error`` (None without an estimate)."""
-        keys = (
-            "max_abs_psi_a",
-            "amplification",
-            "growth",
-            "t_snap",
-            "t_snap_natural",
-            "mu_snap",
-            "t_max",
-            "at_window_end",
-            "rate",
-            "rate_natural",
-            "mu0",
-            "dalpha",
-            "psi_a0",
-            "phase",
-            "protocol",
-            "model",
-            "time_unit",
-            "method",
-            "window_name",
+        exp = self.experiment
+        out = {
+            k: getattr(self, k)
+            for k in (
+                "max_abs_psi_a",
+                "amplification",
+                "growth",
+                "t_snap",
+                "t_snap_natural",
+                "mu_snap",
+                "t_max",
+                "at_window_end",
+            )
+        }
+        out.update(
+            rate=exp.rate,
+            rate_natural=exp.rate_natural,
+            **{k: getattr(exp, k) for k in ("mu0", "dalpha", "psi_a0", "phase", "protocol")},
+            **{k: getattr(exp, k) for k in ("model", "time_unit", "method")},
+            window_name=_window_name(exp),
+            window=list(self.window),
         )
-        out = {k: getattr(self, k) for k in keys}
-        out["window"] = list(self.window)
         for k in ERROR_KEYS:
-            out[f"{k}_error"] = getattr(self, f"{k}_error")
+            out[f"{k}_error"] = self.errors.get(k)
         return out
+
+
+def _window_name(exp: Experiment) -> str:
+    """The experiment's named window, or ``"custom"`` for a window pair."""
+    return "custom" if isinstance(exp.window, tuple) else exp.window
 
 
 def initial_state(rate=None, /, *, phase=None, **kwargs) -> np.ndarray:
@@ -273,15 +265,12 @@ def _simulate_once(exp):
         return _simulate_fast(exp)
     traj = integrate(exp)
     window = exp.window_natural
-    if isinstance(window, tuple):
-        w, wname = window, "custom"
-    else:
-        w, wname = (0.0, traj.t_window), window
+    w = window if isinstance(window, tuple) else (0.0, traj.t_window)
     vmax, tmax = max_abs_on(traj, 1, w[0], w[1])
-    return _result(exp, traj, traj.t_snap, vmax, tmax, w, wname)
+    return _result(exp, traj, traj.t_snap, vmax, tmax, w)
 
 
-def _result(exp, traj, t_snap, vmax, tmax, w, wname, t=None, y=None, psi=None):
+def _result(exp, traj, t_snap, vmax, tmax, w, t=None, y=None, psi=None):
     s = exp.unit_scale
     if traj is not None:
         t = traj.ts
@@ -300,24 +289,13 @@ def _result(exp, traj, t_snap, vmax, tmax, w, wname, t=None, y=None, psi=None):
         t_snap_natural=t_snap,
         mu_snap=mu_snap,
         window=(w[0] / s, w[1] / s),
-        window_name=wname,
         max_abs_psi_a=vmax,
         t_max=tmax / s,
         at_window_end=bool(at_window_end(tmax, w[1])),
         amplification=vmax / exp.psi_a0 if exp.psi_a0 > 0 else None,
         growth=vmax / exp.dalpha if exp.dalpha != 0 else None,
-        rate=exp.rate_natural * s,
-        rate_natural=exp.rate_natural,
-        mu0=exp.mu0,
-        dalpha=exp.dalpha,
-        psi_a0=exp.psi_a0,
-        phase=exp.phase,
-        protocol=exp.protocol,
-        model=exp.model,
-        time_unit=exp.time_unit,
-        method=exp.method,
-        trajectory=traj,
         experiment=exp,
+        trajectory=traj,
     )
 
 
@@ -332,9 +310,8 @@ def _simulate_fast(exp):
     y[:, 0] = y0
     y[:, 1] = out["y_final"]
     psi = y if statics.is_reduced(exp.model) else np.asarray(exp.to_reduced(y, exp.mu0))
-    wname = "custom" if custom else exp.window
     vmax, tmax = float(out["max_abs_psi_a"]), float(out["t_max"])
-    return _result(exp, None, t_snap, vmax, tmax, w, wname, t=t, y=y, psi=psi)
+    return _result(exp, None, t_snap, vmax, tmax, w, t=t, y=y, psi=psi)
 
 
 @dataclass(frozen=True)
@@ -352,7 +329,9 @@ class PhaseEnvelope:
     best_phase : float
         The maximising phase (radians).
     amplification, growth : float or None
-        ``envelope/ψ_A⁰`` and ``envelope/δα̂``.
+        ``envelope/ψ_A⁰`` and ``envelope/δα̂`` (dimensionless).
+    experiment : Experiment
+        The experiment whose phase was varied (its own phase is not used).
     """
 
     phases: np.ndarray
@@ -361,10 +340,9 @@ class PhaseEnvelope:
     best_phase: float
     amplification: float | None
     growth: float | None
+    experiment: Experiment
 
     def __repr__(self) -> str:
-        from .._display import block, number
-
         return block(
             f"PhaseEnvelope (max over {len(self.phases)} precursor phases)",
             [
@@ -400,8 +378,6 @@ def phase_envelope(
     **kwargs
         Fields of :class:`Experiment` (``psi_a0`` > 0 for the phase to matter).
     """
-    from scipy.optimize import minimize_scalar
-
     nphase = as_int_in_range("nphase", nphase, 2, 100000)
     kwargs.pop("phase", None)
     exp = as_experiment(experiment, kwargs)
@@ -430,4 +406,5 @@ def phase_envelope(
         best_phase=best_phase,
         amplification=best / exp.psi_a0 if exp.psi_a0 else None,
         growth=best / exp.dalpha if exp.dalpha else None,
+        experiment=exp,
     )

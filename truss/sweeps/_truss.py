@@ -308,7 +308,7 @@ def reference_case(exp) -> dict:
         "window_end": r.window[1] * s,
         "at_window_end": r.at_window_end,
     }
-    if r.errors is not None:
+    if r.errors:  # empty without an error estimate
         for key in ERROR_VALUES:
             err = r.errors[key]
             out[f"{key}_error"] = err * s if key in ("t_snap", "t_max") else err
