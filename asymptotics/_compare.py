@@ -31,8 +31,7 @@ __all__ = ["quadratic_f_error", "compare_trajectory", "growth_vs_gamma", "natura
 def natural_scale(cr) -> tuple[float, float]:
     """(s, t̂*): τ = s (t̂ − t̂*) with s = κ̂^{1/4} (natural time)."""
     s = float(cr.kappa_natural) ** 0.25
-    t_star_nat = float(cr.t_star) * (float(cr.t_osc) if cr.time_unit == "t_osc" else 1.0)
-    return s, t_star_nat
+    return s, float(cr.t_star) * cr.experiment.unit_scale
 
 
 def _coefficients(beta, l0c):
@@ -62,22 +61,23 @@ def compare_trajectory(
 
     eq = CriticalEquation.from_critical_rate(cr)
     s, ts = natural_scale(cr)
+    e = cr.experiment
     res = simulate(
         cr.rate,
-        mu0=cr.mu0,
+        mu0=e.mu0,
         dalpha=dalpha,
         psi_a0=gamma * dalpha,
         phase=phase,
-        protocol=cr.protocol,
-        model=cr.model,
+        protocol=e.protocol,
+        model=e.model,
         beta=beta,
         l0c=l0c,
-        t_osc=cr.t_osc,
-        time_unit=cr.time_unit,
+        t_osc=e.t_osc,
+        time_unit=e.time_unit,
         window="through-snap",
     )
     traj = res.trajectory
-    t_end = float(res.window[1]) * (float(cr.t_osc) if cr.time_unit == "t_osc" else 1.0)
+    t_end = float(res.window[1]) * e.unit_scale
     t = np.linspace(0.0, t_end, n)
     z = traj.reduced(t)
     tau = s * (t - ts)
@@ -121,15 +121,16 @@ def growth_vs_gamma(
     truss_vals = np.empty_like(gammas)
     local_vals = np.empty_like(gammas)
     tau_opt = np.empty_like(gammas)
+    e = cr.experiment
     kw = dict(
-        mu0=cr.mu0,
+        mu0=e.mu0,
         dalpha=dalpha,
-        protocol=cr.protocol,
-        model=cr.model,
+        protocol=e.protocol,
+        model=e.model,
         beta=beta,
         l0c=l0c,
-        t_osc=cr.t_osc,
-        time_unit=cr.time_unit,
+        t_osc=e.t_osc,
+        time_unit=e.time_unit,
         window="through-snap",
     )
     for k, g in enumerate(gammas):

@@ -70,18 +70,19 @@ class CriticalEquation:
 
     @classmethod
     def from_critical_rate(cls, cr) -> CriticalEquation:
-        """Build from a :class:`truss.dynamics.CriticalRate` (attributes c, kappa, t_osc, ...)."""
+        """Build from a :class:`truss.dynamics.CriticalRate` (its c, kappa, t_star, rate, error
+        estimates, and its experiment's t_osc and time unit)."""
         return cls(
             c=float(cr.c),
             kappa=float(cr.kappa),
-            t_osc=float(cr.t_osc),
-            time_unit=str(cr.time_unit),
+            t_osc=float(cr.experiment.t_osc),
+            time_unit=str(cr.experiment.time_unit),
             t_star=None if getattr(cr, "t_star", None) is None else float(cr.t_star),
             rate=None if getattr(cr, "rate", None) is None else float(cr.rate),
             source="truss",
-            c_error=float(cr.c_error),
-            kappa_error=float(cr.kappa_error),
-            rate_error=float(cr.rate_error),
+            c_error=float(cr.errors["c"]),
+            kappa_error=float(cr.errors["kappa"]),
+            rate_error=float(cr.errors["rate"]),
         )
 
     @classmethod

@@ -24,7 +24,7 @@ def adiabatic():
 
 
 def test_the_default_protocol_is_adiabatic(adiabatic):
-    assert adiabatic.protocol == "adiabatic"
+    assert adiabatic.experiment.protocol == "adiabatic"
     assert adiabatic.rate_all == (adiabatic.rate,)
     assert adiabatic.free_oscillation < 1e-11
 
@@ -99,7 +99,7 @@ def test_error_estimates_bound_the_actual_error(adiabatic, rtol):
     loose = dynamics.critical_rate(rtol=rtol, atol=rtol * 1e-2)
     for name in ("rate", "kappa", "c"):
         actual = abs(getattr(loose, name) - getattr(adiabatic, name))
-        estimate = getattr(loose, f"{name}_error")
+        estimate = loose.errors[name]
         assert actual <= estimate, (name, actual, estimate)
         assert estimate < 100 * max(actual, 1e-11 * abs(getattr(adiabatic, name))), name
 
@@ -108,7 +108,7 @@ def test_cli_reports_the_adiabatic_rate_and_every_root(capsys, adiabatic):
     assert main(["critical-rate", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["protocol"] == "adiabatic" and out["time_unit"] == "t_osc"
-    assert out["rate_c"] == adiabatic.rate and out["rate_c_error"] == adiabatic.rate_error
+    assert out["rate_c"] == adiabatic.rate and out["rate_c_error"] == adiabatic.errors["rate"]
     assert {"kappa", "c", "rate_c_all"} <= set(out)
     assert main(["critical-rate", "--protocol", "rest", "--mu0", "0.37", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)

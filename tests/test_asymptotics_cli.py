@@ -66,7 +66,7 @@ def test_cli_c_from_paper_and_truss(capsys):
     # c = a0 t_osc/√κ from the truss's adiabatic critical trajectory (the default), with the
     # printed a0 = β/3: the paper's 0.385 to its printed digits (0.38551)
     crit = critical_rate()
-    assert crit.protocol == "adiabatic" and data["c_error"] == crit.c_error
+    assert crit.experiment.protocol == "adiabatic" and data["c_error"] == crit.errors["c"]
     assert data["c"] == pytest.approx(0.110 / 3 * 9.477 / np.sqrt(crit.kappa), rel=1e-9)
     assert data["c"] == pytest.approx(0.385, abs=6e-4)
 

@@ -114,7 +114,7 @@ def test_result_reprs_are_short_with_units_and_errors():
     crit = dynamics.critical_rate(exp.replace(rate=None, psi_a0=0.0, dalpha=0.0))
     text = repr(crit)
     assert "Trajectory" not in text and len(text.splitlines()) <= 8
-    assert f"|μ̇|_c = {crit.rate:.7g} ± {crit.rate_error:.2g} per t_osc" in text
+    assert f"|μ̇|_c = {crit.rate:.7g} ± {crit.errors['rate']:.2g} per t_osc" in text
     assert "per t_osc²" in text
 
 

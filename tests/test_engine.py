@@ -380,8 +380,10 @@ def test_critical_rate_polished_on_the_compiled_core_agrees_with_scipy(monkeypat
 
     monkeypatch.setattr(_critical, "available_models", lambda: ())
     ref = dynamics.critical_rate(rtol=1e-10, atol=1e-12, xtol=1e-11)
-    assert abs(fast.rate - ref.rate) <= fast.rate_error + ref.rate_error
-    assert abs(fast.kappa_t_osc - ref.kappa_t_osc) <= 10 * (fast.kappa_error + ref.kappa_error)
+    assert abs(fast.rate - ref.rate) <= fast.errors["rate"] + ref.errors["rate"]
+    assert abs(fast.kappa_t_osc - ref.kappa_t_osc) <= 10 * (
+        fast.errors["kappa"] + ref.errors["kappa"]
+    )
 
 
 # --------------------------------------------------------------------------- vmtruss bench

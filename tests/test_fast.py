@@ -137,7 +137,9 @@ def rate_c():
 
 @pytest.mark.parametrize("rel", [-1e-6, 1e-6])
 def test_fast_agrees_with_reference_near_critical_rate(rate_c, rel):
-    case = dict(rate=rate_c.rate * (1 + rel), dalpha=1e-3, gamma=1.0, protocol=rate_c.protocol)
+    case = dict(
+        rate=rate_c.rate * (1 + rel), dalpha=1e-3, gamma=1.0, protocol=rate_c.experiment.protocol
+    )
     ref, fast = _both(case)
     assert _normalised(fast.max_abs_psi_a, ref.max_abs_psi_a, ref.max_abs_psi_a) < 50
 
@@ -147,7 +149,8 @@ def test_min_f_changes_sign_at_the_critical_rate(rate_c):
     # f = b1 - b2 mu + b3 psi_S^2 over the trajectory is > 0 just above |mu_dot|_c and < 0 just
     # below (relative offset 1e-6; d f_min / d rate is O(1), so |f_min| ~ 1e-7 there, far
     # above the 1e-12 integration error at rtol 1e-12).
-    exp = Experiment(rate=rate_c.rate, mu0=rate_c.mu0, protocol=rate_c.protocol)
+    start = rate_c.experiment
+    exp = Experiment(rate=rate_c.rate, mu0=start.mu0, protocol=start.protocol)
     y0 = exp.y0
     fmins = []
     for rel in (-1e-6, 1e-6):

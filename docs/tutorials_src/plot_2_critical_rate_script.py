@@ -61,7 +61,7 @@ print(np.isclose(crit.c, base.beta / 3 * base.t_osc / np.sqrt(crit.kappa_t_osc),
 for protocol in ("adiabatic", "slow-manifold"):
     for mu0 in (0.3, 0.35, 0.5):
         cr = dynamics.critical_rate(base.replace(protocol=protocol, mu0=mu0))
-        rate = f"|mu'|_c = {cr.rate:.6f} ± {cr.rate_error:.1g} per t_osc"
+        rate = f"|mu'|_c = {cr.rate:.6f} ± {cr.errors['rate']:.1g} per t_osc"
         print(f"{protocol:>13}, mu0 = {mu0}: {rate}")
 
 # %%
@@ -73,9 +73,9 @@ for protocol in ("adiabatic", "slow-manifold"):
 answer = {
     "quantity": "critical unloading rate |mu'|_c",
     "value": crit.rate,
-    "error_estimate": crit.rate_error,
+    "error_estimate": crit.errors["rate"],
     "unit": "per t_osc",
-    "t_osc_natural_time_units": crit.t_osc,
+    "t_osc_natural_time_units": crit.experiment.t_osc,
     "kappa_per_t_osc2": crit.kappa,
     "c": crit.c,
     "experiment": base.as_dict(),

@@ -82,10 +82,11 @@ def _main(args) -> int:
         print_json(out)
         return 0
     u = exp.time_unit
-    print(f"protocol {cr.protocol}, mu0 = {cr.mu0:g}, t_osc = {cr.t_osc:g} natural time units")
+    t_osc = cr.experiment.t_osc
+    print(f"protocol {exp.protocol}, mu0 = {exp.mu0:g}, t_osc = {t_osc:g} natural time units")
     print(
-        f"|mu'|_c = {cr.rate:.10g} ± {cr.rate_error:.2g} per {u}  ({cr.rate_natural:.10g} per "
-        f"natural time, {cr.rate_natural * cr.t_osc:.10g} per t_osc); the lowest zero of min f"
+        f"|mu'|_c = {cr.rate:.10g} ± {cr.errors['rate']:.2g} per {u}  ({cr.rate_natural:.10g} "
+        f"per natural time, {cr.rate_natural * t_osc:.10g} per t_osc); the lowest zero of min f"
     )
     if len(cr.rate_all) > 1:
         roots = ", ".join(f"{r:.8g}" for r in cr.rate_all)
@@ -93,10 +94,10 @@ def _main(args) -> int:
         print(f"every zero of min f in {list(cr.search_range)} per {u}: {roots}")
         print(f"psi_A grows (min f < 0) for rates in {grow} (protocol-dependent)")
     print(
-        f"kappa   = f''(t*) = {cr.kappa_t_osc:.8g} per t_osc^2 (± {cr.kappa_error:.2g} per {u}^2) "
-        f"({cr.kappa_natural:.8g} per natural time^2)"
+        f"kappa   = f''(t*) = {cr.kappa_t_osc:.8g} per t_osc^2 (± {cr.errors['kappa']:.2g} per "
+        f"{u}^2) ({cr.kappa_natural:.8g} per natural time^2)"
     )
-    print(f"c       = a0 t_osc / sqrt(kappa) = {cr.c:.8g} ± {cr.c_error:.2g}")
+    print(f"c       = a0 t_osc / sqrt(kappa) = {cr.c:.8g} ± {cr.errors['c']:.2g}")
     print(
         f"t*      = {cr.t_star:.8g} ({u}), mu(t*) = {cr.mu_at_t_star:.8g}, "
         f"psi_S(t*) = {cr.psi_s_at_t_star:.8g}"

@@ -22,6 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+from .. import statics
+from .._display import block, number, per_time
 from ..validation import (
     RATE_RANGE_T_OSC,
     ParameterError,
@@ -43,6 +45,10 @@ __all__ = ["CRITICAL_DEFAULTS", "SEARCH_RANGE_T_OSC", "CriticalRate", "critical_
 class CriticalRate:
     """The critical rate and the local constants of the critical trajectory.
 
+    What was computed on (truss, ``mu0``, ``protocol``, ``model``, ``t_osc``, ``time_unit``,
+    tolerances) is the :attr:`experiment`'s: ``cr.experiment.mu0`` and so on. Rates and times
+    are in its ``time_unit`` unless the name says otherwise.
+
     Attributes
     ----------
     rate : float
@@ -58,9 +64,9 @@ class CriticalRate:
     t_star : float
         Time of the touching minimum (``time_unit``), from the start of the protocol.
     mu_at_t_star, psi_s_at_t_star : float
-        μ and ψ_S at ``t*``.
-    a0, t_osc, mu0 : float
-    protocol, time_unit, model : str
+        μ and ψ_S at ``t*`` (dimensionless).
+    a0 : float
+        The coefficient a0 of the reduced energy at the experiment's β, L0C.
     trajectory : Trajectory
         The critical trajectory (dense, natural time).
     min_f_bracket : tuple
@@ -68,11 +74,14 @@ class CriticalRate:
     experiment : Experiment
         The perfect experiment (δα̂ = ψ_A⁰ = 0, window ``"to-snap"``) at the critical rate, in
         the requested ``time_unit``, with the tolerances used.
-    rate_error, kappa_error, c_error : float
-        Error estimates of ``rate``, ``kappa`` (same units) and ``c``: the sum of the changes
-        under a hundredfold tighter integration tolerance, under the next lower start of the
-        adiabatic protocol (its free oscillation), and the root's tolerance and residual;
-        ``error_budget`` gives the parts of ``rate_error``.
+    errors : dict
+        Error estimates by name: ``"rate"`` (per ``time_unit``), ``"kappa"`` (in ``kappa``'s
+        unit) and ``"c"`` (dimensionless); each the sum of the changes under a hundredfold
+        tighter integration tolerance, under the next lower start of the adiabatic protocol
+        (its free oscillation), and the root's tolerance and residual. Always all three keys.
+    error_budget : dict
+        The parts of ``errors["rate"]`` (per ``time_unit``): ``"tolerance"``, ``"root"`` and,
+        for the adiabatic protocol, ``"start"``.
     rate_all : tuple of float
         Every zero of ``rate ↦ min f`` found in the searched range (``time_unit``), sorted;
         ``rate`` is the lowest. More than one only with a start-up oscillation.
@@ -97,17 +106,10 @@ class CriticalRate:
     mu_at_t_star: float
     psi_s_at_t_star: float
     a0: float
-    t_osc: float
-    mu0: float
-    protocol: str
-    time_unit: str
-    model: str
     trajectory: Trajectory
     min_f_bracket: tuple
     experiment: Experiment
-    rate_error: float
-    kappa_error: float
-    c_error: float
+    errors: dict
     error_budget: dict
     rate_all: tuple
     growth_intervals: tuple
@@ -117,62 +119,64 @@ class CriticalRate:
     free_oscillation: float | None
 
     def __repr__(self) -> str:
-        from .._display import block, number, per_time
-
-        unit = self.time_unit if self.time_unit == "t_osc" else "natural time"
+        exp, err = self.experiment, self.errors
+        unit = exp.time_unit if exp.time_unit == "t_osc" else "natural time"
         roots = len(self.rate_all)
         return block(
-            f"CriticalRate ({self.model} model, {self.protocol} start, μ0 = {number(self.mu0)})",
+            f"CriticalRate ({exp.model} model, {exp.protocol} start, μ0 = {number(exp.mu0)})",
             [
                 (
                     "rate",
-                    f"|μ̇|_c = {number(self.rate, self.rate_error)} "
-                    f"{per_time(self.time_unit)} ({number(self.rate_natural)} per natural time)",
+                    f"|μ̇|_c = {number(self.rate, err['rate'])} "
+                    f"{per_time(exp.time_unit)} ({number(self.rate_natural)} per natural time)",
                 ),
                 (
                     "kappa",
-                    f"κ = f''(t*) = {number(self.kappa, self.kappa_error)} "
-                    f"{per_time(self.time_unit, 2)}",
+                    f"κ = f''(t*) = {number(self.kappa, err['kappa'])} "
+                    f"{per_time(exp.time_unit, 2)}",
                 ),
-                ("c", f"c = a0 t_osc/√κ_t_osc = {number(self.c, self.c_error)}"),
+                ("c", f"c = a0 t_osc/√κ_t_osc = {number(self.c, err['c'])}"),
                 (
                     "t*",
                     f"{number(self.t_star)} {unit}, μ(t*) = {number(self.mu_at_t_star)}, "
                     f"ψ_S(t*) = {number(self.psi_s_at_t_star)}",
                 ),
                 None if roots <= 1 else ("all roots", ", ".join(map(number, self.rate_all))),
-                ("t_osc", f"{number(self.t_osc)} natural time units"),
+                ("t_osc", f"{number(exp.t_osc)} natural time units"),
             ],
         )
 
     def summary(self) -> dict:
-        """JSON-able scalars."""
-        keys = (
-            "rate",
-            "rate_natural",
-            "kappa",
-            "kappa_natural",
-            "kappa_t_osc",
-            "c",
-            "t_star",
-            "mu_at_t_star",
-            "psi_s_at_t_star",
-            "a0",
-            "t_osc",
-            "mu0",
-            "protocol",
-            "time_unit",
-            "model",
-            "kappa_error",
-            "c_error",
-            "error_budget",
-            "free_oscillation",
-            "scan_step",
+        """JSON-able scalars: the values, the experiment's ``t_osc``, ``mu0``, ``protocol``,
+        ``time_unit`` and ``model``, and the error estimates (``rate_c_error``,
+        ``kappa_error``, ``c_error``, ``error_budget``)."""
+        exp = self.experiment
+        out = {
+            k: getattr(self, k)
+            for k in (
+                "rate_natural",
+                "kappa",
+                "kappa_natural",
+                "kappa_t_osc",
+                "c",
+                "t_star",
+                "mu_at_t_star",
+                "psi_s_at_t_star",
+                "a0",
+            )
+        }
+        out.update({k: getattr(exp, k) for k in ("t_osc", "mu0", "protocol", "time_unit")})
+        out.update(
+            model=exp.model,
+            kappa_error=self.errors["kappa"],
+            c_error=self.errors["c"],
+            error_budget=self.error_budget,
+            free_oscillation=self.free_oscillation,
+            scan_step=self.scan_step,
         )
-        out = {k: getattr(self, k) for k in keys}
         return {
-            "rate_c": out.pop("rate"),
-            "rate_c_error": self.rate_error,
+            "rate_c": self.rate,
+            "rate_c_error": self.errors["rate"],
             "rate_c_all": list(self.rate_all),
             "growth_intervals": [list(g) for g in self.growth_intervals],
             "search_range": None if self.search_range is None else list(self.search_range),
@@ -315,22 +319,27 @@ def critical_rate(
 
     scan, search = None, None
     if bracket is not None:
-        lo, hi = _user_bracket(bracket, exp)
-        mlo, mhi = m(lo), m(hi)
-        if np.signbit(mlo) == np.signbit(mhi):
-            scale = exp.unit_scale
-            raise ParameterError(
-                f"bracket does not contain a critical rate: min f = {mlo:.3g} at "
-                f"{lo * scale:g} and {mhi:.3g} at {hi * scale:g} per {exp.time_unit} (need "
-                "opposite signs)"
-            )
-        roots = [polish(m, lo, hi, xtol=xtol)]
+        roots = [_root_in_bracket(m, bracket, exp, xtol)]
     else:
         lo, hi = _search_range(exp, rate_range)
         search = (lo * exp.unit_scale, hi * exp.unit_scale)
         scan = scan_min_f(perfect, lo, hi, points_per_turn=resolution)
         roots = _roots_of_scan(m, scan, xtol, exp)
     return _critical_result(exp, perfect, roots, scan, search, xtol)
+
+
+def _root_in_bracket(m, bracket, exp: Experiment, xtol: float) -> float:
+    """The zero of ``m`` in the user's bracket (per ``time_unit``), in natural time."""
+    lo, hi = _user_bracket(bracket, exp)
+    mlo, mhi = m(lo), m(hi)
+    if np.signbit(mlo) == np.signbit(mhi):
+        scale = exp.unit_scale
+        raise ParameterError(
+            f"bracket does not contain a critical rate: min f = {mlo:.3g} at "
+            f"{lo * scale:g} and {mhi:.3g} at {hi * scale:g} per {exp.time_unit} (need "
+            "opposite signs)"
+        )
+    return polish(m, lo, hi, xtol=xtol)
 
 
 def _min_f_function(perfect: Experiment):
@@ -427,8 +436,6 @@ def _roots_of_scan(m, scan: Scan, xtol: float, exp: Experiment | None = None) ->
         scale, unit = (1.0, "natural time") if exp is None else (exp.unit_scale, exp.time_unit)
         hint = "pass rate_range"
         if exp is not None and np.all(scan.min_f < 0):
-            from .. import statics
-
             mu_loss, loss = statics.loss_of_inverted_state(exp.coefficients)
             what = "mu_c" if loss == "pitchfork" else "mu*"
             hint = (
@@ -493,17 +500,14 @@ def _critical_result(exp, perfect, roots, scan, search, xtol) -> CriticalRate:
         mu_at_t_star=float(traj.mu(t_star)),
         psi_s_at_t_star=float(z[0]),
         a0=coef["a0"],
-        t_osc=exp.t_osc,
-        mu0=exp.mu0,
-        protocol=exp.protocol,
-        time_unit=exp.time_unit,
-        model=exp.model,
         trajectory=traj,
         min_f_bracket=err.pop("min_f_bracket"),
         experiment=exp.replace(rate=rc * scale, dalpha=0.0, psi_a0=0.0, window="to-snap"),
-        rate_error=err["rate"] * scale,
-        kappa_error=err["kappa"] * k_unit,
-        c_error=float(0.5 * c * err["kappa"] / kappa_nat),
+        errors={
+            "rate": err["rate"] * scale,
+            "kappa": err["kappa"] * k_unit,
+            "c": float(0.5 * c * err["kappa"] / kappa_nat),
+        },
         error_budget={k: v * scale for k, v in err["budget"].items()},
         rate_all=tuple(r * scale for r in roots),
         growth_intervals=_growth_intervals(roots, scan, scale),

@@ -352,7 +352,7 @@ def critical_rate_answer(accuracy, *, mu0: float, protocol: str, truss: dict, de
             xtol=max(1e-12, 0.1 * rtol),
         )
         return Outcome(
-            values=np.array([cr.rate]), integration_error=np.array([cr.rate_error]), payload=cr
+            values=np.array([cr.rate]), integration_error=np.array([cr.errors["rate"]]), payload=cr
         )
 
     req = accuracy.request(

@@ -67,7 +67,8 @@ def _equation_items(study: AsymptoticsStudy) -> dict:
     out = {"c": eq.c, "c_source": eq.source, "c_paper": PAPER_VALUES.c}
     out["convention"] = study.convention
     if cr is not None:
-        out.update(protocol=cr.protocol, mu0=cr.mu0, rate_c=float(cr.rate))
+        e = cr.experiment
+        out.update(protocol=e.protocol, mu0=e.mu0, rate_c=float(cr.rate))
     if eq.kappa is not None:
         out.update(kappa=eq.kappa, time_scale=eq.time_scale)
     return out

@@ -97,7 +97,7 @@ def _critical_table(study: DynamicsStudy, path: pathlib.Path) -> str:
         "mu_at_t_star",
     ]
     rows = [
-        [p, cr.mu0, cr.rate, cr.rate_natural, cr.kappa_t_osc, cr.kappa_natural]
+        [p, cr.experiment.mu0, cr.rate, cr.rate_natural, cr.kappa_t_osc, cr.kappa_natural]
         + [cr.c, cr.t_star, cr.mu_at_t_star]
         for p, cr in study.critical.items()
     ]
