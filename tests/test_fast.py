@@ -191,6 +191,32 @@ def test_batch_equals_serial_exactly_on_the_truss(rng):
         np.testing.assert_array_equal(batch["y_final"][i], one["y_final"])
 
 
+def test_batch_of_different_experiments_equals_each_run_alone():
+    # One batch over experiments that differ in the imperfection, the precursor and the start
+    # (one experiment object per case, or shared by several cases), against each case run by
+    # itself: the same steps, so bitwise equal values.
+    base = Experiment(rate=0.3, mu0=0.4, protocol="slow-manifold", window="through-snap")
+    exps = [
+        base.replace(dalpha=1e-3),
+        base.replace(dalpha=-2e-3, psi_a0=1e-3, phase=0.5),
+        base.replace(mu0=0.5, dalpha=1e-3, psi_a0=5e-3, phase=2.0),
+    ]
+    cases = [exps[0], exps[1], exps[2], exps[1]]
+    rates = np.array([0.3, 0.3, 1.0, 2.0])
+    batch = run_fast_batch(cases, rate=rates, n_threads=2)
+    for i, e in enumerate(cases):
+        one = run_fast(e.replace(rate=rates[i]))
+        for key in ("max_abs_psi_a", "t_snap", "mu_snap", "t_max", "f_min", "nfev"):
+            assert batch[key][i] == one[key], (i, key)
+        np.testing.assert_array_equal(batch["y_final"][i], one["y_final"])
+    with pytest.raises(ParameterError, match="share their rtol"):
+        run_fast_batch([base, base.replace(rtol=1e-9)])
+    with pytest.raises(ParameterError, match="one entry per case"):
+        run_fast_batch(exps, rate=[0.1, 0.2])
+    with pytest.raises(ParameterError, match="rate is required"):
+        run_fast_batch(base.replace(rate=None))
+
+
 def test_exact_model_fast_path_matches_solve_ivp_on_generated_rhs():
     # The exact truss (8 states) through the compiled path vs SciPy DOP853 on the generated
     # Python rhs, with mu(t) of the rest protocol, on a fixed window [0, 3] (natural time):
