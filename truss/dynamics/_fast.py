@@ -141,19 +141,36 @@ def core_arguments(exp: Experiment) -> CoreArguments:
     wname, w0, w1 = _window(exp)
     rate = exp.rate_natural
     t_end = w1 if wname == "interval" else t_stop(exp.mu0, rate, exp.protocol, exp.t_ramp_natural)
-    b1, b2, b3 = _fcoef(exp)
-    keywords = dict(
-        mu0=exp.mu0,
-        rate=rate,
-        law=_LAW[exp.protocol],
-        t_ramp=exp.t_ramp_natural,
-        t_end=t_end,
-        window=wname,
-        t_after=_t_after(wname, exp.t_osc),
-        window_start=w0,
-        window_end=w1,
-        rtol=exp.rtol,
-        atol=exp.atol,
+    keywords = _keywords(
+        exp.mu0,
+        rate,
+        _LAW[exp.protocol],
+        exp.t_ramp_natural,
+        t_end,
+        (wname, _t_after(wname, exp.t_osc), w0, w1),
+        (exp.rtol, exp.atol),
+        _fcoef(exp),
+    )
+    return CoreArguments(model, _readonly(exp.params(exp.mu0)), keywords, wname, t_end)
+
+
+def _keywords(mu0, rate, law, t_ramp, t_end, window, tolerances, fcoef) -> dict:
+    """The keywords of ``truss._odecore.run``; ``window`` is ``(name, t_after, start, end)``,
+    ``tolerances`` ``(rtol, atol)``, ``fcoef`` ``(b1, b2, b3)``; natural time."""
+    name, t_after, w0, w1 = window
+    b1, b2, b3 = (float(c) for c in fcoef)
+    return dict(
+        mu0=float(mu0),
+        rate=float(rate),
+        law=law,
+        t_ramp=float(t_ramp),
+        t_end=float(t_end),
+        window=name,
+        t_after=float(t_after),
+        window_start=float(w0),
+        window_end=float(w1),
+        rtol=float(tolerances[0]),
+        atol=float(tolerances[1]),
         max_step=math.inf,
         b1=b1,
         b2=b2,
@@ -161,7 +178,6 @@ def core_arguments(exp: Experiment) -> CoreArguments:
         max_steps=MAX_STEPS,
         record=False,
     )
-    return CoreArguments(model, _readonly(exp.params(exp.mu0)), keywords, wname, t_end)
 
 
 def run_fast(experiment: Experiment, *, y0=None, trajectory: bool = False) -> dict:
@@ -272,26 +288,8 @@ def integrate_segment(
     (``params`` in the generated order, ``fcoef = (b1, b2, b3)``, times natural). The compiled
     core checks them (ParameterError).
     """
-    b1, b2, b3 = (float(c) for c in fcoef)
-    keywords = dict(
-        mu0=float(mu0),
-        rate=float(rate_natural),
-        law="linear",
-        t_ramp=0.0,
-        t_end=float(t_end),
-        window="interval",
-        t_after=0.0,
-        window_start=0.0,
-        window_end=float(t_end),
-        rtol=float(rtol),
-        atol=float(atol),
-        max_step=math.inf,
-        b1=b1,
-        b2=b2,
-        b3=b3,
-        max_steps=MAX_STEPS,
-        record=False,
-    )
+    window = ("interval", 0.0, 0.0, t_end)
+    keywords = _keywords(mu0, rate_natural, "linear", 0.0, t_end, window, (rtol, atol), fcoef)
     y0 = np.ascontiguousarray(np.asarray(y0, dtype=float))
     params = np.ascontiguousarray(np.asarray(params, dtype=float))
     return np.asarray(_run_core(model, y0, params, keywords)["y_final"][0], dtype=float)
