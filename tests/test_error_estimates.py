@@ -1,4 +1,5 @@
-"""Error estimates of the headline values: ``<name>_error`` of simulate, the CLI and sweeps.
+"""Error estimates of the headline values: ``errors`` of simulate, ``<name>_error`` of the CLI
+and sweeps.
 
 Every headline value (max|ψ_A|, t_snap, μ_snap, t_max, the amplification and the growth)
 carries ``2 |value(tol) - value(tol/100)|`` from a second run at hundredfold tighter tolerances

@@ -28,8 +28,8 @@ base = truss.Experiment(mu0=0.35, model="linear", protocol="adiabatic", rtol=1e-
 # 2. Compute, with the error estimate
 # -----------------------------------
 # :func:`truss.dynamics.critical_rate` returns the rate, κ = f''(t*) and c with their error
-# estimates (``rate_error`` is the sum of the changes when the integration tolerances and the
-# root-finding tolerance are tightened; ``error_budget`` gives its parts).
+# estimates (``crit.errors["rate"]`` is the sum of the changes when the integration tolerances
+# and the root-finding tolerance are tightened; ``error_budget`` gives its parts).
 
 crit = dynamics.critical_rate(base)
 print(crit)
