@@ -36,7 +36,7 @@ def main():
 
     import truss
     from truss import dynamics
-    from truss.dynamics import _fast
+    from truss.dynamics import _core
 
     exp = truss.Experiment(
         rate=0.05,
@@ -47,8 +47,9 @@ def main():
         error_estimate=False,
     )
     dynamics.simulate(exp)
-    model, y0, p, kw, _, _ = exp.fast_arguments
-    core = _fast._core()
+    model, p, kw, _, _ = exp.fast_arguments
+    y0 = exp.y0
+    core = _core.core()
     t_core = median_time(lambda: core.run(model, y0, p, **kw), args.repeats, 300)
     t_sim = median_time(lambda: dynamics.simulate(exp), args.repeats, 300)
     e2 = exp.replace(error_estimate=True)

@@ -24,7 +24,7 @@ def adiabatic():
 
 
 def test_the_default_protocol_is_adiabatic(adiabatic):
-    assert adiabatic.protocol == "adiabatic"
+    assert adiabatic.experiment.protocol == "adiabatic"
     assert adiabatic.rate_all == (adiabatic.rate,)
     assert adiabatic.free_oscillation < 1e-11
 
@@ -59,17 +59,8 @@ def test_the_adiabatic_start_lies_on_its_own_slow_manifold():
     hi = Experiment(rate=r, time_unit="natural", mu0=0.6, protocol="adiabatic")
     lo = hi.replace(mu0=0.4)
     t_end = (0.6 - 0.4) / r
-    out = dynamics.integrate_fast(
-        "linear",
-        hi.y0,
-        hi.params(0.6),
-        mu0=0.6,
-        rate_natural=r,
-        window=(0.0, t_end),
-        rtol=1e-13,
-        atol=1e-15,
-        require_snap=False,
-    )
+    # mu = 0.6 - r t (the law of the adiabatic protocol) from the adiabatic start at 0.6
+    out = dynamics.run_fast(hi.replace(window=(0.0, t_end), rtol=1e-13, atol=1e-15))
     np.testing.assert_allclose(out["y_final"], lo.y0, rtol=0, atol=1e-10)
     # ... whereas the first-order slow-manifold start at mu0 = 0.4 is off by O(r^2)
     first = lo.replace(protocol="slow-manifold").y0
@@ -108,7 +99,7 @@ def test_error_estimates_bound_the_actual_error(adiabatic, rtol):
     loose = dynamics.critical_rate(rtol=rtol, atol=rtol * 1e-2)
     for name in ("rate", "kappa", "c"):
         actual = abs(getattr(loose, name) - getattr(adiabatic, name))
-        estimate = getattr(loose, f"{name}_error")
+        estimate = loose.errors[name]
         assert actual <= estimate, (name, actual, estimate)
         assert estimate < 100 * max(actual, 1e-11 * abs(getattr(adiabatic, name))), name
 
@@ -117,7 +108,7 @@ def test_cli_reports_the_adiabatic_rate_and_every_root(capsys, adiabatic):
     assert main(["critical-rate", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["protocol"] == "adiabatic" and out["time_unit"] == "t_osc"
-    assert out["rate_c"] == adiabatic.rate and out["rate_c_error"] == adiabatic.rate_error
+    assert out["rate_c"] == adiabatic.rate and out["rate_c_error"] == adiabatic.errors["rate"]
     assert {"kappa", "c", "rate_c_all"} <= set(out)
     assert main(["critical-rate", "--protocol", "rest", "--mu0", "0.37", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
