@@ -96,7 +96,6 @@ def test_docs_build_offline_without_broken_links(built_site, source_root):
 
 def test_generated_references_are_complete(built_site):
     out, _ = built_site
-    import truss
     from truss.scenes import load_scene
     from truss.sections import SECTIONS
 
