@@ -3,8 +3,9 @@
 For every table of a scene (``[scene]``, ``[model]`` and each report section of
 :data:`truss.sections.SECTIONS`) it lists each key with its default (what the section's
 ``validate({})`` fills in, or :data:`truss.scenes.MODEL_DEFAULTS`) and the rule the
-code enforces, taken from the :class:`truss.ParameterError` that :func:`truss.scenes.load_scene` raises
-when the key is given a value out of range: the table cannot drift from the validation.
+code enforces, taken from the :class:`truss.ParameterError` that
+:func:`truss.scenes.load_scene` raises when the key is given a value out of range: the table
+cannot drift from the validation.
 """
 
 from __future__ import annotations

@@ -309,7 +309,7 @@ def _solutions(c: float, tau_i: float, config: dict) -> Solutions:
         envelope_at_argmax=float((env_at[1] if osc.tau >= 0 else env_at[0])[0]),
         max_phi_da=da,
         max_abs_phi_osc=osc,
-        phi_osc_at_argmax=float(sol.phi_osc(osc.tau)),
+        phi_osc_at_argmax=float(sol.value("phi_osc", osc.tau)),
     )
 
 
