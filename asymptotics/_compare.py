@@ -133,8 +133,8 @@ def growth_vs_gamma(
     tau_end=None,
     method="closed-form",
 ) -> dict:
-    """Phase-maximised max|ψ_A|/δα̂ of the truss and max ψ̃ of the critical equation vs γ
-    (the latter by ``method``: the closed form at ``digits``, or float64)."""
+    """Phase-maximised max|ψ_A|/δα̂ of the truss (on the compiled fast path) and max ψ̃ of the
+    critical equation vs γ (by ``method``: the closed form at ``digits``, or float64)."""
     eq = CriticalEquation.from_critical_rate(cr)
     s, ts = natural_scale(cr)
     tau_i = s * ts
@@ -153,6 +153,7 @@ def growth_vs_gamma(
         t_osc=e.t_osc,
         time_unit=e.time_unit,
         window="through-snap",
+        method="fast",  # the compiled core: the same steps as SciPy's DOP853
     )
     for k, g in enumerate(gammas):
         if g == 0:

@@ -35,7 +35,7 @@ __all__ = ["FLOAT64_FLOOR", "Float64Solution", "FundamentalSystem", "fundamental
 
 #: The relative accuracy the float64 solution is trusted to: the engine uses it where the
 #: target is at least this (measured against the closed form at 40 digits in the tests).
-FLOAT64_FLOOR = 1e-11
+FLOAT64_FLOOR = 1e-10
 
 _K_E = math.gamma(0.75) / math.sqrt(2.0)
 _K_O = math.gamma(1.25) * math.sqrt(2.0)
@@ -43,6 +43,9 @@ _K_O = math.gamma(1.25) * math.sqrt(2.0)
 _SERIES_TAU = 0.5
 _NODES, _NODES_CHECK = 16, 10
 _EPS = np.finfo(float).eps
+#: Bound on the absolute error of E and O from SciPy's Bessel functions (and of E', O' over
+#: max(1, |τ|)): measured at most 100 ulp against the closed form at 40 digits on [0, 30.3].
+HOMOGENEOUS_ERROR = 128 * _EPS
 
 
 def _series(tau: np.ndarray):
@@ -114,8 +117,11 @@ class FundamentalSystem:
         self.values = np.stack([e, o, o * ie - e * io])
         self.slopes = np.stack([de, do, do * ie - de * io])
         cum = np.concatenate([[0.0], np.cumsum(err)])
-        self.p_error = (np.abs(o) + np.abs(e) + np.abs(do) + np.abs(de)) * cum + 8 * _EPS * (
-            np.abs(o * ie) + np.abs(e * io) + np.abs(do * ie) + np.abs(de * io)
+        # quadrature, the Bessel values' own error (HOMOGENEOUS_ERROR) and the products' round-off
+        self.p_error = (
+            (np.abs(o) + np.abs(e) + np.abs(do) + np.abs(de)) * cum
+            + HOMOGENEOUS_ERROR * (np.abs(ie) + np.abs(io)) * np.maximum(1.0, self.nodes)
+            + 8 * _EPS * (np.abs(o * ie) + np.abs(e * io) + np.abs(do * ie) + np.abs(de * io))
         )
         self.coef = self._taylor()
         self.dcoef = self.coef[..., 1:] * np.arange(1, _TAYLOR_TERMS)
@@ -222,14 +228,22 @@ class Float64Solution:
             t0 = -self.tau_i
             y0, dy0 = (as_finite(f"initial[{k}]", v) for k, v in enumerate(initial))
         self.tau0, self.y0, self.dy0 = float(t0), float(y0), float(dy0)
-        self._da = self._coefficients(self.y0, self.dy0, self.c)
-        self._osc = self._coefficients(1.0, 0.0, 0.0)
+        self._da, self._da_error = self._coefficients(self.y0, self.dy0, self.c)
+        self._osc, self._osc_error = self._coefficients(1.0, 0.0, 0.0)
 
-    def _coefficients(self, y0: float, dy0: float, c: float) -> tuple[float, float, float]:
-        """(c, a, b) of c P + a E + b O with the data (y0, dy0) at τ0 (W{E, O} = 1)."""
-        e, de, o, do, p, dp, _ = basis(np.array([self.tau0]), self.tau_max)
-        r0, r1 = y0 - c * p[0], dy0 - c * dp[0]
-        return c, float(r0 * do[0] - r1 * o[0]), float(r1 * e[0] - r0 * de[0])
+    def _coefficients(self, y0: float, dy0: float, c: float):
+        """(c, a, b) of c P + a E + b O with the data (y0, dy0) at τ0 (W{E, O} = 1), and the
+        error bound of (a, b) from the basis values at τ0."""
+        e, de, o, do, p, dp, perr = (
+            float(v[0]) for v in basis(np.array([self.tau0]), self.tau_max)
+        )
+        r0, r1 = y0 - c * p, dy0 - c * dp
+        a, b = r0 * do - r1 * o, r1 * e - r0 * de
+        m0 = max(1.0, abs(self.tau0))
+        dr = abs(c) * perr + 4 * _EPS * (abs(y0) + abs(dy0) + abs(c * p) + abs(c * dp))
+        da = HOMOGENEOUS_ERROR * (abs(r0) * m0 + abs(r1)) + (abs(do) + abs(o)) * dr
+        db = HOMOGENEOUS_ERROR * (abs(r1) + abs(r0) * m0) + (abs(e) + abs(de)) * dr
+        return (c, a, b), da + db + 4 * _EPS * (abs(a) + abs(b))
 
     def _coef(self, which: str, gamma: float):
         if which == "phi_osc":
@@ -248,17 +262,32 @@ class Float64Solution:
         gamma = as_finite("gamma", gamma)
         taus = np.asarray(taus, dtype=float)
         w, a, b = self._coef(which, gamma)
+        fit = {"phi_da": self._da_error, "phi_osc": self._osc_error}.get(
+            which, self._da_error + abs(gamma) * self._osc_error
+        )
         e, de, o, do, p, dp, bound = basis(taus, self.tau_max)
         if derivative:
             v = w * dp + a * de + b * do
             terms = np.abs(w * dp) + np.abs(a * de) + np.abs(b * do)
+            homog, scale = np.maximum(1.0, np.abs(taus)), np.abs(de) + np.abs(do)
         else:
             v = w * p + a * e + b * o
             terms = np.abs(w * p) + np.abs(a * e) + np.abs(b * o)
-        # the coefficients a, b carry the error of the data's fit at τ0 as well
-        fit = (abs(a) + abs(b) + abs(w)) * 8 * _EPS + abs(w) * float(bound.max(initial=0.0))
-        err = abs(w) * bound + 8 * _EPS * terms + fit * (np.abs(e) + np.abs(o) + np.abs(de))
+            homog, scale = 1.0, np.abs(e) + np.abs(o)
+        # P's bound, the basis values' own error, the coefficients' error, the round-off
+        err = (
+            abs(w) * bound
+            + HOMOGENEOUS_ERROR * (abs(a) + abs(b)) * homog
+            + fit * scale
+            + 8 * _EPS * terms
+        )
         return v, err
+
+    def evaluate_pair(self, taus, which: str = "psi", *, gamma=0.0):
+        """``which`` and its τ-derivative on ``taus`` from one evaluation of the basis."""
+        w, a, b = self._coef(which, gamma)
+        e, de, o, do, p, dp, _ = basis(np.asarray(taus, dtype=float), self.tau_max)
+        return w * p + a * e + b * o, w * dp + a * de + b * do
 
     def value(self, which: str, tau, *, gamma=0.0, derivative: bool = False) -> float:
         """``which`` or its derivative at one τ (a float)."""

@@ -5,7 +5,7 @@ a float64 DOP853 solution (cheap, dense), then every candidate within a margin o
 refined on the closed form: a root of ψ'(τ) = 0 bracketed by the sign change, found at the
 solution's precision (never the largest grid value). On the float64 solution
 (:class:`Float64Solution`) the same candidates are located on its own values and refined by
-Brent's method on its derivative; the errors are its own error estimates.
+Newton's method on its derivative; the errors are its own error estimates.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import mpmath as mp
 import numpy as np
-from scipy.optimize import brentq, minimize_scalar
+from scipy.optimize import minimize_scalar
 
 from truss.validation import as_finite, as_positive
 
@@ -126,43 +126,42 @@ def _grid(t0: float, tau_end: float) -> np.ndarray:
 
 
 def _temporal_max_float64(sol, which, gamma, tau_end, absolute, errors) -> Extremum:
-    """:func:`temporal_max` on the float64 solution (every candidate refined by Brent)."""
+    """:func:`temporal_max` on the float64 solution: every candidate refined at once by
+    Newton's method on ψ' = 0, with ψ'' = c_eff − τ²ψ from the equation itself (kept inside
+    its grid bracket; quadratic convergence from a tenth of a half period: six steps reach
+    round-off)."""
     grid = _grid(sol.tau0, tau_end)
-    y = sol.evaluate(grid, which, gamma=gamma)
-    dy = sol.evaluate(grid, which, gamma=gamma, derivative=True)
+    y, dy = sol.evaluate_pair(grid, which, gamma=gamma)
     f = np.abs(y) if absolute else y
     g = np.sign(y) * dy if absolute else dy
     best = f.max()
     margin = 1e-3 * max(1.0, abs(best))
     ks = np.nonzero((g[:-1] > 0) & (g[1:] <= 0) & (np.maximum(f[:-1], f[1:]) > best - margin))[0]
-
-    def slope(t):
-        return sol.value(which, t, gamma=gamma, derivative=True)
-
-    found = [(float(grid[-1]), False), (float(grid[0]), False)]
-    for k in ks:
-        a, b = float(grid[k]), float(grid[k + 1])
-        if slope(b) == 0.0:
-            found.append((b, True))
-        elif slope(a) * slope(b) < 0:
-            found.append((brentq(slope, a, b, xtol=1e-15, rtol=4 * np.finfo(float).eps), True))
-        else:  # the grid point itself (a crest at round-off)
-            found.append((a, True))
-    taus = np.array([t for t, _ in found])
+    ceff = 0.0 if which == "phi_osc" else sol.c
+    lo, hi = grid[ks], grid[ks + 1]
+    t = 0.5 * (lo + hi)
+    for _ in range(6):
+        v, d = sol.evaluate_pair(t, which, gamma=gamma)
+        curv = ceff - t * t * v
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = np.where(curv != 0, d / curv, 0.0)
+        t = np.clip(t - step, lo, hi)
+    taus = np.concatenate([t, [grid[0], grid[-1]]])
+    interior = np.concatenate([np.ones(t.size, bool), [False, False]])
     vals, errs = sol.evaluate_with_error(taus, which, gamma=gamma)
     score = np.abs(vals) if absolute else vals
     i = int(np.argmax(score))
-    tau, interior = found[i]
+    tau = float(taus[i])
     if not errors:
-        return Extremum(tau, float(score[i]), interior)
+        return Extremum(tau, float(score[i]), bool(interior[i]))
     tau_error = 0.0
-    if interior:  # the derivative's error over the curvature ψ'' = c_eff − τ²ψ
-        _, derr = sol.evaluate_with_error(np.array([tau]), which, gamma=gamma, derivative=True)
-        ceff = 0.0 if which == "phi_osc" else sol.c
+    if interior[i]:  # the derivative's error (and residual) over the curvature
+        d, derr = sol.evaluate_with_error(taus[i : i + 1], which, gamma=gamma, derivative=True)
         curv = abs(ceff - tau * tau * float(vals[i]))
-        tau_error = 2e-15 * max(1.0, abs(tau)) + (float(derr[0]) / curv if curv > 0 else 0.0)
+        resid = abs(float(d[0])) + float(derr[0])
+        tau_error = 2e-15 * max(1.0, abs(tau)) + (resid / curv if curv > 0 else 0.0)
     rounding = abs(float(score[i])) * 2.0**-53
-    return Extremum(tau, float(score[i]), interior, tau_error, float(errs[i]) + rounding)
+    return Extremum(tau, float(score[i]), bool(interior[i]), tau_error, float(errs[i]) + rounding)
 
 
 def _root_of_derivative(sol, which, gamma, a, b, digits):
