@@ -22,6 +22,8 @@ Sub-packages (each re-exports its public API):
     The paper's named constants (``T_OSC = 9.477``, ``T_STAR = 0.108``, β, L0C, μ_c, μ*).
 ``truss.validation``
     Parameter checks shared by the API, the CLI and scene files (:class:`ParameterError`).
+``truss.files``
+    Atomic file writes and the provenance record of written results.
 
 One :class:`Experiment` (``truss.Experiment``, frozen, with ``replace(...)``) describes an
 unloading experiment and is carried through ``simulate``, ``critical_rate``, ``phase_envelope``,
@@ -32,13 +34,12 @@ unit (``time_unit="t_osc"`` or ``"natural"``); angles are multiples of the clamp
 ``import truss`` does not import SymPy.
 """
 
+from ._version import __version__
 from .codegen import load_model
 from .dynamics import Experiment, critical_rate, phase_envelope, simulate
 from .scenes import load_scene
 from .statics import critical_points, equilibrium
 from .validation import ParameterError
-
-__version__ = "0.1.0"
 
 __all__ = [
     "Experiment",

@@ -33,7 +33,7 @@ def register(subparsers) -> None:
 
 def _main(args) -> int:
     from ..engine import measure_work_precision
-    from ..engine._data import provenance
+    from ..files import provenance
 
     paths = None if args.paths is None else [s.strip() for s in args.paths.split(",") if s]
     if args.plot is not None and not args.plot.parent.is_dir():

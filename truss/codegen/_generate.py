@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
+from ..files import atomic_write_text
 from ._render import coefficients_module, cpp_header, python_module
 from ._spec import MODEL_NAMES, input_hash, model_specs
 
@@ -91,11 +90,7 @@ def write_files(root: Path | None = None, cache: bool = True) -> list[Path]:
         if path.exists() and path.read_text(encoding="utf-8") == text:
             continue
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}-", dir=path.parent)
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
+        atomic_write_text(path, text)  # newlines as generated ("\n"), mode 0o644
         changed.append(path)
     return changed
 

@@ -2,38 +2,16 @@
 
 from __future__ import annotations
 
-import datetime
 import json
-import os
 import pathlib
-import platform
-import tempfile
 
 from ..constants import BETA, L0C
+from ..files import atomic_write_text, provenance
 from ._error_models import DATA_FILE
 from ._model_errors import measure_model_errors
 from ._workprecision import measure
 
-__all__ = ["provenance", "write_error_models"]
-
-
-def provenance() -> dict:
-    """Toolkit version, date and machine of a measurement."""
-    import numpy
-    import scipy
-
-    from .. import __version__
-
-    return {
-        "vmtruss_version": __version__,
-        "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
-        "machine": platform.machine(),
-        "processor": platform.processor() or platform.machine(),
-        "cpu_count": os.cpu_count(),
-        "python": platform.python_version(),
-        "numpy": numpy.__version__,
-        "scipy": scipy.__version__,
-    }
+__all__ = ["write_error_models"]
 
 
 def write_error_models(*, quick: bool = False, out=None, log=None) -> pathlib.Path:
@@ -57,9 +35,4 @@ def write_error_models(*, quick: bool = False, out=None, log=None) -> pathlib.Pa
     }
     out = pathlib.Path(out) if out else DATA_FILE
     out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent)
-    with os.fdopen(fd, "w", encoding="utf-8") as fh:
-        json.dump(data, fh, indent=1, allow_nan=False)
-        fh.write("\n")
-    os.replace(tmp, out)
-    return out
+    return atomic_write_text(out, json.dumps(data, indent=1, allow_nan=False) + "\n")

@@ -5,8 +5,8 @@ Schema (``"schema": "vmtruss.rod.validity/1"``)::
     {
       "schema": "vmtruss.rod.validity/1",
       "command": "python -m truss.rod validity",     # regenerates the file
-      "provenance": {"date", "git_commit", "vmtruss_version", "python", "numpy", "scipy",
-                     "elapsed_s"},
+      "provenance": {"vmtruss_version", "git_commit", "date", "python", "numpy", "scipy",
+                     ..., "elapsed_s"},             # truss.files.provenance() + seconds
       "grid": {"alpha", "extensibility", "n_nodes", "rates", "dalphas", "gammas", "models",
                "n_phase", "mu0", "dt_t_star_paper", "time_unit_mode"},
       "calibration": {...},                           # Calibration.as_dict()
@@ -24,12 +24,10 @@ Rates are per period of the calibration's mode (``time_unit_mode``) in both mode
 from __future__ import annotations
 
 import json
-import os
 import pathlib
-import platform
-import subprocess
-import tempfile
 import time
+
+from ..files import atomic_write_text, provenance
 
 __all__ = ["DEFAULT_PATH", "SCHEMA", "SHIPPED_GRID", "load_validity", "write_validity"]
 
@@ -51,26 +49,8 @@ SHIPPED_GRID = {
 }
 
 
-def _git_commit() -> str | None:
-    try:
-        out = subprocess.run(
-            ["git", "rev-parse", "HEAD"],
-            cwd=pathlib.Path(__file__).parent,
-            capture_output=True,
-            text=True,
-            timeout=10,
-            check=False,
-        )
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return out.stdout.strip() or None
-
-
 def compute_validity(grid: dict | None = None) -> dict:
     """The file's content for ``grid`` (default :data:`SHIPPED_GRID`)."""
-    import numpy
-    import scipy
-
     from ._calibration import calibrate
     from ._validity import grade_table, validity_map
 
@@ -94,24 +74,10 @@ def compute_validity(grid: dict | None = None) -> dict:
         mu0=g["mu0"],
         n_phase=g["n_phase"],
     )
-    try:
-        from importlib.metadata import version
-
-        ver = version("vmtruss")
-    except Exception:  # pragma: no cover - not installed
-        ver = None
     return {
         "schema": SCHEMA,
         "command": "python -m truss.rod validity",
-        "provenance": {
-            "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-            "git_commit": _git_commit(),
-            "vmtruss_version": ver,
-            "python": platform.python_version(),
-            "numpy": numpy.__version__,
-            "scipy": scipy.__version__,
-            "elapsed_s": round(time.perf_counter() - t0, 1),
-        },
+        "provenance": {**provenance(), "elapsed_s": round(time.perf_counter() - t0, 1)},
         "grid": g,
         "calibration": cal.as_dict(),
         "settings": vm["settings"],
@@ -123,22 +89,13 @@ def compute_validity(grid: dict | None = None) -> dict:
 
 
 def write_validity(path=DEFAULT_PATH, grid: dict | None = None) -> pathlib.Path:
-    """Compute the map and write it atomically (a temporary file renamed over ``path``: an
+    """Compute the map and write it atomically (:func:`truss.files.atomic_write_text`: an
     interruption leaves the previous file intact)."""
     from ._check import _clean
 
     path = pathlib.Path(path)
     data = _clean(compute_validity(grid))
-    text = json.dumps(data, indent=1, allow_nan=False)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".validity-", suffix=".json.tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text + "\n")
-        os.replace(tmp, path)
-    except BaseException:
-        pathlib.Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    return atomic_write_text(path, json.dumps(data, indent=1, allow_nan=False) + "\n")
 
 
 def load_validity(path=DEFAULT_PATH) -> dict:

@@ -5,7 +5,7 @@ its inputs (model, expansion order, sign convention, the hash of the derivation'
 the SymPy and Python versions). Loading parses the srepr text with a restricted parser (only
 SymPy constructors from an allow-list, only literal arguments): no ``eval`` of file contents.
 Anything unexpected (unreadable file, bad JSON, wrong key, a parse failure) makes the entry a
-miss, and it is rebuilt and rewritten; writes are atomic (temporary file + ``os.replace``).
+miss, and it is rebuilt and rewritten; writes are atomic (:func:`truss.files.atomic_write_text`).
 """
 
 from __future__ import annotations
@@ -15,10 +15,11 @@ import hashlib
 import json
 import os
 import platform
-import tempfile
 from pathlib import Path
 
 import sympy as sp
+
+from ..files import atomic_write_text
 
 __all__ = [
     "cache_dir",
@@ -184,14 +185,7 @@ def store(key: str, inputs: dict, expressions: dict) -> Path | None:
     }
     try:
         directory.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{key[:16]}-", suffix=".tmp", dir=directory)
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as fh:
-                json.dump(payload, fh)
-            os.replace(tmp, directory / f"{key}.json")
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        atomic_write_text(directory / f"{key}.json", json.dumps(payload))
     except OSError:
         return None
     return directory / f"{key}.json"
