@@ -147,13 +147,21 @@ def test_a_store_being_written_is_refused(tmp_path):
     d = truss_definition(None, [0.1], [0.0], 1e-3, [0.0], None, {})
     run_sweep(d, out=store, progress=False)
     assert not (store / ".vmtruss-writer").exists()  # released when the sweep ended
-    other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    # another process takes the store's writer lock and is killed while holding it
+    code = (
+        "import sys, time; from truss.sweeps._lock import WriterLock; "
+        f"lock = WriterLock({str(store)!r}).acquire(); print('locked', flush=True); time.sleep(60)"
+    )
+    other = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
     try:
-        (store / ".vmtruss-writer").write_text(str(other.pid))
+        assert other.stdout.readline().strip() == "locked"
+        assert (store / ".vmtruss-writer").read_text().strip() == str(other.pid)
         with pytest.raises(ParameterError, match=f"being written by process {other.pid}"):
             run_sweep(d, out=store, progress=False)
     finally:
         other.kill()
         other.wait()
-    # the writer is gone: its lock is taken over
+    # the writer is gone (SIGKILL: no cleanup, its pid file is left): its lock is taken over
+    assert (store / ".vmtruss-writer").exists()
     assert run_sweep(d, out=store, progress=False).reused == 1
+    assert not (store / ".vmtruss-writer").exists()

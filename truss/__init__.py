@@ -11,7 +11,8 @@ Sub-packages (each re-exports its public API):
 ``truss.dynamics``
     Unloading experiments (reference and compiled paths) and the critical unloading rate.
 ``truss.sweeps``
-    Grids over rate, imperfection, precursor amplitude and phase, as labelled xarray datasets.
+    Grids over rate, imperfection, precursor amplitude and phase, as labelled xarray datasets
+    (in memory; zarr stores, NetCDF files and Dask executors with the ``sweeps`` extra).
 ``truss.rod``
     The discrete-elastic-rod model of the arch and the truss-versus-rod check.
 ``truss.scenes``
@@ -31,7 +32,9 @@ unloading experiment and is carried through ``simulate``, ``critical_rate``, ``p
 
 Conventions: natural time ``t̂ = α√(k/m)·t``; the paper's time ``t̃ = t̂/t_osc``; rates say their
 unit (``time_unit="t_osc"`` or ``"natural"``); angles are multiples of the clamp angle α.
-``import truss`` does not import SymPy.
+``import truss`` imports none of SymPy, Matplotlib, xarray, Dask, zarr or h5py: each is imported
+by the function that needs it. Zarr sweep stores, NetCDF files and Dask executors need the
+optional extra ``pip install "vmtruss[sweeps]"``.
 """
 
 from ._version import __version__

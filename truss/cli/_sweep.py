@@ -62,9 +62,6 @@ def _grid(name):
 
 
 def register(subparsers) -> None:
-    from ..dynamics import WINDOWS
-    from ..statics import MODELS
-
     p = subparsers.add_parser(
         "sweep",
         help="run a grid of unloading experiments (truss or rod; local or Dask; resumable)",
@@ -73,10 +70,25 @@ def register(subparsers) -> None:
         "phases. --out STORE.zarr writes a resumable zarr store block by block (rerun the same "
         "command to complete an interrupted sweep; nothing done is computed again); --out "
         "FILE.nc writes NetCDF at the end. --scheduler local:N or tcp://HOST:PORT runs the "
-        "blocks on Dask. Truss rates and times are in --time-unit: 't_osc' (the paper's "
-        "t~ = t^/t_osc, default) or 'natural' (t^ = alpha sqrt(k/m) t); rod rates per t*; phases "
-        f"in radians. Grids are {_GRID_HELP}.",
+        "blocks on Dask. Stores, NetCDF and Dask need the optional libraries of pip install "
+        '"vmtruss[sweeps]". Truss rates and times are in --time-unit: '
+        "'t_osc' (the paper's t~ = t^/t_osc, default) or "
+        "'natural' (t^ = alpha sqrt(k/m) t); rod rates per t*; phases in radians. Grids are "
+        f"{_GRID_HELP}.",
     )
+    _add_grid_options(p)
+    add_start_options(p)
+    _add_model_options(p)
+    add_truss_parameters(p)
+    add_time_unit(p, "--rates, --t-ramp and output times (truss)")
+    add_tolerances(p)
+    _add_rod_options(p)
+    _add_run_options(p)
+    _add_output_options(p)
+    p.set_defaults(func=_main)
+
+
+def _add_grid_options(p) -> None:
     p.add_argument(
         "--rates",
         type=_grid("--rates"),
@@ -120,7 +132,12 @@ def register(subparsers) -> None:
         action="store_true",
         help="also report (and save to NetCDF) the phase envelope (max over phases)",
     )
-    add_start_options(p)
+
+
+def _add_model_options(p) -> None:
+    from ..dynamics import WINDOWS
+    from ..statics import MODELS
+
     p.add_argument(
         "--model",
         choices=(*MODELS, "rod"),
@@ -141,9 +158,9 @@ def register(subparsers) -> None:
         help="window of the maximum (truss default first-stroke, see `vmtruss simulate`; rod "
         "default snap: to the end of the snap motion; 'snap' is the rod's only)",
     )
-    add_truss_parameters(p)
-    add_time_unit(p, "--rates, --t-ramp and output times (truss)")
-    add_tolerances(p)
+
+
+def _add_rod_options(p) -> None:
     p.add_argument(
         "--method",
         choices=("fast", "reference"),
@@ -179,6 +196,9 @@ def register(subparsers) -> None:
         default=None,
         help="rod: add the rod's Richardson estimate of the mesh error (needs --nodes >= 41)",
     )
+
+
+def _add_run_options(p) -> None:
     p.add_argument(
         "--workers",
         type=int_in_range("--workers", 1, 1024),
@@ -200,6 +220,9 @@ def register(subparsers) -> None:
         help="points per block, the unit of work and of storage (default 256-2048 for the compiled "
         "truss path, 4 for the reference path and the rod; an existing store keeps its own)",
     )
+
+
+def _add_output_options(p) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_no_error_estimate(p)
     p.add_argument(
@@ -218,7 +241,6 @@ def register(subparsers) -> None:
     )
     add_experiment_file(p)
     p.add_argument("--json", action="store_true", help="print a one-object JSON summary")
-    p.set_defaults(func=_main)
 
 
 def _finite_or_none(x):
@@ -287,6 +309,21 @@ def _check_model_options(args, rod: bool) -> None:
         )
     if not rod and args.window == "snap":
         raise UserError("--window snap is the rod's; the truss's default is first-stroke")
+
+
+def _check_extras(args, kind) -> None:
+    """The optional libraries the options need (one line naming the option and the extra)."""
+    from ..sweeps._executors import parse_scheduler
+    from ..sweeps._extras import require_dask, require_netcdf, require_store
+
+    if kind == "zarr":
+        require_store(f"--out {args.out!r}")
+    elif kind == "netcdf":
+        require_netcdf(f"--out {args.out!r}")
+    if args.export is not None:
+        require_netcdf(f"--export {args.export!r}")
+    if parse_scheduler(args.scheduler, name="--scheduler")[0] != "local":
+        require_dask(f"--scheduler {args.scheduler!r}")
 
 
 def _definition(args):
@@ -381,7 +418,6 @@ def _main(args) -> int:
     import sys
 
     from ..sweeps import as_executor, export_netcdf, phase_envelope, run_sweep
-    from ..sweeps._executors import parse_scheduler
     from ._args import UserError
 
     rod = args.model == "rod"
@@ -389,7 +425,7 @@ def _main(args) -> int:
     kind = None if args.out is None else check_out_file(args.out)
     if args.export is not None:
         check_out_file(args.export, "--export", zarr_ok=False)
-    parse_scheduler(args.scheduler, name="--scheduler")  # before anything starts
+    _check_extras(args, kind)  # before anything starts
     exp, d = _definition(args)
     store = args.out.rstrip("/") if kind == "zarr" else None
     executor = as_executor(args.scheduler, n_workers=args.workers, name="--scheduler")

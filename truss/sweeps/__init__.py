@@ -11,15 +11,21 @@ Grids over the unloading rate, the imperfection ``δα̂``, the precursor amplit
 
 Rates are per ``time_unit``: ``"t_osc"`` (default, the paper's ``t̃ = t̂/t_osc``) or
 ``"natural"`` (``t̂ = α √(k/m) t``) for the truss, per t* for the rod; phases are in radians.
-Dask is imported only when a Dask executor is asked for.
+
+In-memory sweeps need only the core install. Zarr stores, NetCDF files and Dask executors need
+the optional libraries of the ``sweeps`` extra (``pip install "vmtruss[sweeps]"``), imported
+only when asked for; without them the call raises :class:`MissingExtraError` (a
+:class:`~truss.ParameterError`) naming the extra, before anything is computed.
 """
 
 from ._definition import RodTemplate, SweepDefinition
 from ._engine import SweepRun, run_sweep
 from ._envelope import growth_surface, phase_envelope
 from ._executors import DaskExecutor, LocalExecutor, as_executor
+from ._extras import MissingExtraError
 from ._grid import parse_grid, phase_grid
 from ._io import export_netcdf, load_netcdf, save_netcdf
+from ._memory import MemoryStore
 from ._run import METHODS, SWEEP_DEFAULTS, rod_definition, rod_sweep, sweep, truss_definition
 from ._store import SweepStore, open_sweep
 
@@ -28,6 +34,8 @@ __all__ = [
     "SWEEP_DEFAULTS",
     "DaskExecutor",
     "LocalExecutor",
+    "MemoryStore",
+    "MissingExtraError",
     "RodTemplate",
     "SweepDefinition",
     "SweepRun",

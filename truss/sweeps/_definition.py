@@ -18,7 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..validation import ParameterError
+from ..dynamics import Experiment
+from ..validation import ParameterError, as_in_range
 
 __all__ = ["SweepDefinition", "RodTemplate", "MODELS", "grid_dims", "differences"]
 
@@ -65,7 +66,7 @@ class RodTemplate:
     mesh_error: bool = False
 
     def __post_init__(self):
-        from ..rod import ArchSpec, Protocol
+        from ..rod import ArchSpec, Protocol  # deferred: truss.rod only for rod sweeps
 
         if not isinstance(self.arch, ArchSpec) or not isinstance(self.protocol, Protocol):
             raise ParameterError("RodTemplate needs a truss.rod.ArchSpec and a truss.rod.Protocol")
@@ -75,8 +76,6 @@ class RodTemplate:
             )
         object.__setattr__(self, "error_estimate", bool(self.error_estimate))
         if self.accuracy is not None:
-            from ..validation import as_in_range
-
             acc = as_in_range("accuracy", self.accuracy, 0.0, 0.5, lo_open=True)
             object.__setattr__(self, "accuracy", acc)
         object.__setattr__(self, "mesh_error", bool(self.mesh_error))
@@ -136,8 +135,6 @@ class SweepDefinition:
     amp_name: str
 
     def __post_init__(self):
-        from ..dynamics import Experiment
-
         if self.model not in MODELS:
             raise ParameterError(f"model must be one of {MODELS} (got {self.model!r})")
         want = Experiment if self.model == "truss" else RodTemplate

@@ -8,11 +8,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..files import now
 from ..validation import as_int_in_range
-from ._blocks import block_ids, block_shape
+from ._blocks import block_ids, block_shape, block_slices
 from ._definition import SweepDefinition
 from ._executors import as_executor
-from ._provenance import now
+from ._extras import require_store
 from ._store import SweepStore
 from ._tasks import family
 
@@ -25,7 +26,7 @@ class SweepRun:
 
     Attributes
     ----------
-    store : SweepStore
+    store : SweepStore or MemoryStore
         The store (``store.path`` is None for an in-memory sweep).
     n_points : int
         Points of the grid.
@@ -95,9 +96,9 @@ def run_sweep(
     ----------
     definition : SweepDefinition
     out : str or path-like, optional
-        The zarr store (a folder). A new one is created; an existing one must hold the same
-        definition (else :class:`~truss.ParameterError`) and only its missing blocks are
-        computed. None: an in-memory store.
+        The zarr store (a folder; needs the ``sweeps`` extra). A new one is created; an
+        existing one must hold the same definition (else :class:`~truss.ParameterError`) and
+        only its missing blocks are computed. None: in memory.
     executor : LocalExecutor, DaskExecutor or str, optional
         Where to compute (:func:`truss.sweeps.as_executor`: ``"local"``, ``"local:N"``,
         ``"tcp://HOST:PORT"``); default local. An executor given as a string is closed at the
@@ -113,49 +114,35 @@ def run_sweep(
         A tqdm progress bar over the points to compute (advances as blocks finish).
     name : str
         How ``out`` is named in error messages (``"--out"`` on the command line).
-    """
-    from tqdm.auto import tqdm
 
+    Raises
+    ------
+    ParameterError
+        A different sweep in ``out``, or
+        a missing optional library (:class:`~truss.sweeps._extras.MissingExtraError`), before
+        anything is computed.
+    """
     t0 = time.perf_counter()
+    d = definition
+    if out is not None:
+        require_store(f"{name} {str(out)!r}")
     own = not hasattr(executor, "run")
     ex = as_executor(executor, n_workers=n_workers, name="scheduler") if own else executor
     try:
-        chunk = ex.default_chunk(definition) if chunk is None else chunk
+        chunk = ex.default_chunk(d) if chunk is None else chunk
         chunk = as_int_in_range("chunk", chunk, 1, 10_000_000)
-        store = SweepStore.open(out, definition, block_shape(definition.shape, chunk), name=name)
+        store = SweepStore.open(out, d, block_shape(d.shape, chunk), name=name)
     except BaseException:
         if own:
             ex.close()
         raise
     started = now()
-    written = 0
     try:
-        bshape = store.block_shape
-        done = store.done_blocks()
-        blocks = block_ids(definition.shape, bshape)
-        todo = [b for b in blocks if not done[b]]
-        run = SweepRun(store, definition.n_points)
-        run.reused = int(sum(store.n_points(b) for b in blocks if done[b]))
-        n_todo = definition.n_points - run.reused
+        run = SweepRun(store, d.n_points)
+        todo = _plan(run, store)
         run.executor = ex.describe()
         if todo:
-            desc = f"sweep ({definition.model}, {run.executor['executor']})"
-            with tqdm(total=n_todo, disable=not progress, desc=desc, unit="run") as bar:
-                for b, result, exc in ex.run(definition, todo, bshape):
-                    n = store.n_points(b)
-                    if exc is not None:
-                        run.failed += n
-                        run.task_errors.append(f"block {list(b)}: {type(exc).__name__}: {exc}")
-                    else:
-                        store.write_block(result)
-                        written += 1
-                        _hold_if_asked(written)
-                        run.computed += n
-                        bad = np.asarray(result["status"]) == 2
-                        run.failed += int(bad.sum())
-                        if bad.any() and run.first_failure is None:
-                            run.first_failure = _first_failure(definition, bshape, result)
-                    bar.update(n)
+            _compute(run, ex, todo, progress)
         run.failed_total = store.n_failed()
         run.seconds = time.perf_counter() - t0
         store.record_invocation(
@@ -176,6 +163,42 @@ def run_sweep(
     return run
 
 
+def _plan(run: SweepRun, store) -> list:
+    """The blocks to compute: those not done; sets ``run.reused``."""
+    d = store.definition
+    done = store.done_blocks()
+    blocks = block_ids(d.shape, store.block_shape)
+    run.reused = int(sum(store.n_points(b) for b in blocks if done[b]))
+    return [b for b in blocks if not done[b]]
+
+
+def _compute(run: SweepRun, ex, todo: list, progress: bool) -> None:
+    """Compute ``todo`` on ``ex`` and write each block as it arrives."""
+    from tqdm.auto import tqdm  # lazy: tqdm.auto loads IPython's widgets where installed
+
+    store, d = run.store, run.store.definition
+    bshape = store.block_shape
+    written = 0
+    n_todo = int(sum(store.n_points(b) for b in todo))
+    desc = f"sweep ({d.model}, {run.executor['executor']})"
+    with tqdm(total=n_todo, disable=not progress, desc=desc, unit="run") as bar:
+        for b, result, exc in ex.run(d, todo, bshape):
+            n = store.n_points(b)
+            if exc is not None:
+                run.failed += n
+                run.task_errors.append(f"block {list(b)}: {type(exc).__name__}: {exc}")
+            else:
+                store.write_block(result)
+                written += 1
+                _hold_if_asked(written)
+                run.computed += n
+                bad = np.asarray(result["status"]) == 2
+                run.failed += int(bad.sum())
+                if bad.any() and run.first_failure is None:
+                    run.first_failure = _first_failure(d, bshape, result)
+            bar.update(n)
+
+
 #: Testing hook: after writing this many blocks the sweep stops and waits to be killed, so a
 #: test can kill it at a known point (a store with exactly these blocks done).
 HOLD_ENV = "VMTRUSS_SWEEP_HOLD_AFTER_BLOCKS"
@@ -189,8 +212,6 @@ def _hold_if_asked(written: int) -> None:
 
 
 def _first_failure(d, bshape, result) -> str:
-    from ._blocks import block_slices
-
     i, msg = min(result["messages"].items())
     sl = block_slices(result["block"], d.shape, bshape)
     local = np.unravel_index(int(i), tuple(s.stop - s.start for s in sl))

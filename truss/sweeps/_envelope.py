@@ -6,6 +6,7 @@ import numpy as np
 
 from ..validation import ParameterError, as_finite
 from ._grid import phase_grid
+from ._run import sweep
 
 __all__ = ["phase_envelope", "growth_surface"]
 
@@ -26,7 +27,7 @@ def phase_envelope(ds):
         them. The envelope is the maximum over the *grid* phases: a lower bound of the true
         maximum, converging quadratically in the grid spacing at a smooth interior maximum.
     """
-    import xarray as xr
+    import xarray as xr  # lazy import of a heavy dependency (xarray loads pandas)
 
     if "phase" not in ds.dims:
         raise ParameterError("phase_envelope needs a dataset with a 'phase' dimension")
@@ -80,8 +81,6 @@ def growth_surface(rate, gamma, *, dalpha: float = 0.2, nphase: int = 16, **kwar
     xarray.DataArray
         ``G`` with dimensions ``(rate, gamma)`` and the sweep's settings in ``attrs``.
     """
-    from ._run import sweep
-
     dalpha = as_finite("dalpha", dalpha)
     if dalpha == 0.0:
         raise ParameterError("dalpha must be non-zero for the growth G = max|psi_A|/dalpha")

@@ -14,10 +14,16 @@ them. The numbers of a block do not depend on the executor, the order or the wor
 
 from __future__ import annotations
 
+import ctypes
+import multiprocessing as mp
 import os
 import re
+import signal
+import sys
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor, as_completed
 
-from ..validation import ParameterError
+from ..validation import ParameterError, as_int_in_range
+from ._extras import require_dask
 from ._tasks import run_block
 
 __all__ = ["LocalExecutor", "DaskExecutor", "as_executor", "parse_scheduler", "SCHEDULER_FORMS"]
@@ -38,14 +44,9 @@ def _die_with_parent(parent_pid: int) -> None:
     worker exits, which is the thread running the sweep, alive as long as the pool). Elsewhere
     this is a no-op.
     """
-    import sys
-
     if not sys.platform.startswith("linux"):
         return
     try:
-        import ctypes
-        import signal
-
         pr_set_pdeathsig = 1  # <linux/prctl.h>
         libc = ctypes.CDLL(None, use_errno=True)
         libc.prctl(pr_set_pdeathsig, int(signal.SIGKILL), 0, 0, 0)
@@ -80,8 +81,6 @@ class LocalExecutor:
     name = "local"
 
     def __init__(self, n_workers: int | None = None):
-        from ..validation import as_int_in_range
-
         n = (os.cpu_count() or 1) if n_workers is None else n_workers
         self.n_workers = as_int_in_range("n_workers", n, 1, 1024)
 
@@ -116,11 +115,7 @@ class LocalExecutor:
                 except Exception as exc:  # noqa: BLE001 - recorded, the sweep goes on
                     yield b, None, exc
             return
-        from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor, as_completed
-
         if kind == "processes":
-            import multiprocessing as mp
-
             pool = ProcessPoolExecutor(
                 max_workers=n_conc,
                 mp_context=mp.get_context("spawn"),
@@ -151,12 +146,22 @@ class DaskExecutor:
         the same version); None starts a :class:`distributed.LocalCluster`.
     n_workers : int
         Worker processes of the LocalCluster (one thread each).
+    name : str
+        How the scheduler is named in messages (``"--scheduler"`` on the command line).
+
+    Raises
+    ------
+    ParameterError
+        If no scheduler answers, or (:class:`~truss.sweeps._extras.MissingExtraError`) Dask is
+        not installed (the ``sweeps`` extra).
     """
 
     name = "dask"
 
     def __init__(self, address: str | None = None, n_workers: int = 2, *, name="scheduler"):
-        import distributed
+        spec = address if address is not None else f"local:{n_workers}"
+        require_dask(f"{name} {spec!r}")
+        import distributed  # lazy import of an optional heavy dependency (the sweeps extra)
 
         self.address = address
         self.n_workers = n_workers
@@ -182,8 +187,8 @@ class DaskExecutor:
             ) from None
 
     def describe(self) -> dict:
-        import dask
-        import distributed
+        import dask  # lazy import of an optional heavy dependency (the sweeps extra)
+        import distributed  # lazy import of an optional heavy dependency (the sweeps extra)
 
         info = self.client.scheduler_info()
         workers = info.get("workers", {})
@@ -208,7 +213,7 @@ class DaskExecutor:
         return max(MIN_FAST_BLOCK, min(DEFAULT_BLOCK["fast"], per))
 
     def run(self, definition, blocks, bshape):
-        import distributed
+        import distributed  # lazy import of an optional heavy dependency (the sweeps extra)
 
         futs = [self.client.submit(run_block, definition, b, bshape, 1, pure=False) for b in blocks]
         where = {f.key: b for f, b in zip(futs, blocks, strict=True)}

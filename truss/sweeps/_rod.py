@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from concurrent.futures import ThreadPoolExecutor
 from functools import lru_cache
 
 import numpy as np
@@ -157,7 +158,7 @@ def dataset_attrs(d: SweepDefinition) -> dict:
 @lru_cache(maxsize=64)
 def period(arch, mu0: float, t_star: float) -> float:
     """``T_A``: period (t*) of the lowest antisymmetric mode of the perfect arch at ``mu0``."""
-    from .. import rod
+    from .. import rod  # deferred: truss.rod (mpmath, the compiled rod) only for rod sweeps
 
     perfect = dataclasses.replace(arch, dalpha=0.0)
     eq = rod.equilibrium(perfect, mu0)
@@ -174,7 +175,7 @@ def pulse_response(arch, protocol) -> float:
     """``k``: amplitude (rad) of the free oscillation of θ that a pulse of unit force leaves in
     the perfect arch at μ0 (ends held for one period ``T_A`` after the pulse, θ_osc measured
     over that period, force :data:`F_REF`), per unit force (rad per B/L³)."""
-    from .. import rod
+    from .. import rod  # deferred: truss.rod (mpmath, the compiled rod) only for rod sweeps
 
     t_a = period(arch, protocol.mu0, protocol.t_star)
     proto = dataclasses.replace(
@@ -227,7 +228,7 @@ def _values(r, hold: float) -> dict:
 
 
 def _point(d: SweepDefinition, rate, dalpha, amp, phase) -> dict:
-    from .. import rod
+    from .. import rod  # deferred: truss.rod (mpmath, the compiled rod) only for rod sweeps
 
     t = d.template
     arch = dataclasses.replace(t.arch, dalpha=dalpha)
@@ -276,8 +277,6 @@ def compute_block(d: SweepDefinition, sl: tuple[slice, ...], n_threads: int = 1)
             return None, f"{type(exc).__name__}: {exc}"
 
     if n_threads > 1 and len(points) > 1:
-        from concurrent.futures import ThreadPoolExecutor
-
         with ThreadPoolExecutor(max_workers=min(n_threads, len(points))) as pool:
             results = list(pool.map(one, points))
     else:

@@ -11,6 +11,7 @@ memory or into a resumable store (``out=``), locally or on Dask (``scheduler=``)
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import warnings
 
@@ -91,7 +92,7 @@ def sweep(
         (:func:`truss.sweeps.run_sweep`). Default: in memory.
     scheduler : str or executor, optional
         ``"local"`` (default), ``"local:N"`` (a Dask LocalCluster of N workers) or
-        ``"tcp://HOST:PORT"`` (:func:`truss.sweeps.as_executor`).
+        ``"tcp://HOST:PORT"`` (:func:`truss.sweeps.as_executor`; needs the ``sweeps`` extra).
     **kwargs
         Fields of :class:`~truss.dynamics.Experiment` (``mu0``, ``protocol``, ``model``,
         ``beta``, ``l0c``, ``alpha``, ``t_osc``, ``time_unit``, ``window``, ``t_ramp``,
@@ -189,7 +190,7 @@ def rod_definition(
     mesh_error: bool = False,
 ) -> SweepDefinition:
     """The :class:`SweepDefinition` of a rod sweep (see :func:`rod_sweep`)."""
-    from .. import rod
+    from .. import rod  # deferred: truss.rod (mpmath, the compiled rod) only for rod sweeps
 
     arch = rod.ArchSpec() if arch is None else arch
     protocol = rod.Protocol(**ROD_DEFAULTS) if protocol is None else protocol
@@ -218,8 +219,6 @@ def rod_definition(
 
 
 def _proto_fields(obj) -> dict:
-    import dataclasses
-
     return {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)}
 
 
@@ -299,7 +298,12 @@ def rod_sweep(
 def _finished(d: SweepDefinition, out, scheduler, n_workers, chunk, progress):
     """Run ``d`` and return its dataset (a warning names the first failed point)."""
     run = run_sweep(
-        d, out=out, executor=scheduler, n_workers=n_workers, chunk=chunk, progress=progress
+        d,
+        out=out,
+        executor=scheduler,
+        n_workers=n_workers,
+        chunk=chunk,
+        progress=progress,
     )
     ds = run.dataset()
     if not run.failed_total:  # every point computed: no messages to carry

@@ -9,11 +9,12 @@ rerun case by case so that only the failing points are recorded as failed.
 
 from __future__ import annotations
 
+import re
 from functools import lru_cache
 
 import numpy as np
 
-from ..dynamics import integrate_fast_batch
+from ..dynamics import integrate_fast_batch, simulate
 from ._definition import SweepDefinition
 
 __all__ = ["variables", "coords", "dataset_attrs", "compute_block", "locate"]
@@ -303,8 +304,6 @@ def _blank(dtype):
 
 
 def _strip_case(msg: str) -> str:
-    import re
-
     m = re.match(r"case \d+: (.*)", msg, flags=re.S)
     return m.group(1) if m else msg
 
@@ -326,8 +325,6 @@ def _fast_block(g: Grid, sl, n_threads):
 
 def reference_case(exp) -> dict:
     """One reference-path experiment; times in natural time."""
-    from ..dynamics import simulate
-
     r = simulate(exp)
     s = exp.unit_scale
     out = {
