@@ -138,7 +138,7 @@ def test_in_memory_dataset_equals_the_stores(tmp_path):
     for ds in (mem, store):
         assert json.loads(ds.attrs.pop("provenance"))["vmtruss_version"]
         (record,) = json.loads(ds.attrs.pop("invocations"))
-        assert record["computed"] == 24
+        assert record["computed"] == 24 and record["recomputed"] == 0
     xr.testing.assert_identical(mem, store)
     for name in mem.variables:
         assert mem[name].dtype == store[name].dtype, name

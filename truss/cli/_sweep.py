@@ -68,11 +68,11 @@ def register(subparsers) -> None:
         description="Run the unloading experiment of `vmtruss simulate` (or, with --model rod, "
         "of `vmtruss rod`) on the grid --rates x --dalpha x (--gamma | --psi-a0 | --force) x "
         "phases. --out STORE.zarr writes a resumable zarr store block by block (rerun the same "
-        "command to complete an interrupted sweep; nothing done is computed again); --out "
-        "FILE.nc writes NetCDF at the end. --scheduler local:N or tcp://HOST:PORT runs the "
-        "blocks on Dask. Stores, NetCDF and Dask need the optional libraries of pip install "
-        '"vmtruss[sweeps]". Truss rates and times are in --time-unit: '
-        "'t_osc' (the paper's t~ = t^/t_osc, default) or "
+        "command to complete an interrupted sweep; nothing done is computed again, and a done "
+        "block whose data fail their checksum is computed again); --out FILE.nc writes NetCDF "
+        "at the end. --scheduler local:N or tcp://HOST:PORT runs the blocks on Dask. Stores, "
+        'NetCDF and Dask need the optional libraries of pip install "vmtruss[sweeps]". Truss '
+        "rates and times are in --time-unit: 't_osc' (the paper's t~ = t^/t_osc, default) or "
         "'natural' (t^ = alpha sqrt(k/m) t); rod rates per t*; phases in radians. Grids are "
         f"{_GRID_HELP}.",
     )
@@ -549,6 +549,11 @@ def _print_text(summary: dict, rod: bool) -> None:
         f"on {summary['executor']['executor']}: computed {summary['computed']}, reused "
         f"{summary['reused']}, failed {summary['failed']}; dims {summary['dims']}"
     )
+    if summary["recomputed"]:
+        print(
+            f"  {summary['recomputed']} points of blocks whose stored data failed their "
+            "checksum were computed again"
+        )
     if summary[f"{main}_max"] is not None:
         unit = " rad" if rod else ""
         print(

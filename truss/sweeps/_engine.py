@@ -33,7 +33,10 @@ class SweepRun:
     computed : int
         Points computed by this invocation (failed ones included).
     reused : int
-        Points found already done in the store (not computed again).
+        Points found already done in the store, their checksums verified (not computed again).
+    recomputed : int
+        Points of blocks marked done whose data failed their checksum (a chunk missing,
+        truncated or changed) and were computed again (included in ``computed``).
     failed : int
         Points of this invocation that failed (their message is in ``error_message``), plus
         the points of blocks whose task itself failed (left not done, so a rerun retries them).
@@ -51,6 +54,7 @@ class SweepRun:
     n_points: int
     computed: int = 0
     reused: int = 0
+    recomputed: int = 0
     failed: int = 0
     failed_total: int = 0
     seconds: float = 0.0
@@ -69,6 +73,7 @@ class SweepRun:
             "n_points": self.n_points,
             "computed": self.computed,
             "reused": self.reused,
+            "recomputed": self.recomputed,
             "failed": self.failed,
             "failed_total": self.failed_total,
             "seconds": self.seconds,
@@ -98,7 +103,9 @@ def run_sweep(
     out : str or path-like, optional
         The zarr store (a folder; needs the ``sweeps`` extra). A new one is created; an
         existing one must hold the same definition (else :class:`~truss.ParameterError`) and
-        only its missing blocks are computed. None: in memory.
+        only its missing blocks are computed: a block marked done is read back and compared
+        with its checksum first, and computed again if its data are missing, truncated or
+        changed (counted in ``recomputed``). None: in memory.
     executor : LocalExecutor, DaskExecutor or str, optional
         Where to compute (:func:`truss.sweeps.as_executor`: ``"local"``, ``"local:N"``,
         ``"tcp://HOST:PORT"``); default local. An executor given as a string is closed at the
@@ -118,7 +125,7 @@ def run_sweep(
     Raises
     ------
     ParameterError
-        A different sweep in ``out``, or
+        A different sweep in ``out``, a damaged store's metadata, or
         a missing optional library (:class:`~truss.sweeps._extras.MissingExtraError`), before
         anything is computed.
     """
@@ -152,6 +159,7 @@ def run_sweep(
                 "seconds": run.seconds,
                 "computed": run.computed,
                 "reused": run.reused,
+                "recomputed": run.recomputed,
                 "failed": run.failed,
                 **{f"executor_{k}": v for k, v in run.executor.items()},
             }
@@ -164,12 +172,17 @@ def run_sweep(
 
 
 def _plan(run: SweepRun, store) -> list:
-    """The blocks to compute: those not done; sets ``run.reused``."""
+    """The blocks to compute: those not done, and those done whose data fail their checksum
+    (their done mark is cleared first); sets ``run.reused`` and ``run.recomputed``."""
     d = store.definition
     done = store.done_blocks()
     blocks = block_ids(d.shape, store.block_shape)
-    run.reused = int(sum(store.n_points(b) for b in blocks if done[b]))
-    return [b for b in blocks if not done[b]]
+    damaged = set(store.verify([b for b in blocks if done[b]]))
+    if damaged:
+        store.mark_pending(sorted(damaged))
+    run.reused = int(sum(store.n_points(b) for b in blocks if done[b] and b not in damaged))
+    run.recomputed = int(sum(store.n_points(b) for b in damaged))
+    return [b for b in blocks if not done[b] or b in damaged]
 
 
 def _compute(run: SweepRun, ex, todo: list, progress: bool) -> None:

@@ -3,12 +3,14 @@
 * coordinates (their values known from the definition);
 * the grid arrays: every variable of the sweep's family, ``status`` (int8 per point: 0 not
   computed, 1 computed, 2 failed) and ``error_message`` (``""`` unless the point failed),
-  one chunk per block;
-* bookkeeping over the block grid: ``block_done`` (int8: 1 once the block is written).
+  one chunk per block; a block's checksum covers exactly these;
+* bookkeeping over the block grid: ``block_done`` (int8: 1 once the block is written) and
+  ``block_checksum`` (SHA-256 of the block's grid arrays, :func:`block_digest`).
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 from dataclasses import dataclass, field
 
@@ -30,15 +32,17 @@ __all__ = [
     "bookkeeping",
     "store_attrs",
     "blank",
+    "block_digest",
+    "digest_update",
     "json_round_trip",
 ]
 
 #: Values of the ``status`` variable.
 STATUS = {"pending": 0, "done": 1, "failed": 2}
-#: The store's format.
-FORMAT = "vmtruss-sweep-1"
+#: The store's format (2: blocks carry checksums).
+FORMAT = "vmtruss-sweep-2"
 #: Arrays over the block grid, not part of the sweep's dataset.
-BOOKKEEPING = ("block_done",)
+BOOKKEEPING = ("block_done", "block_checksum")
 #: Libraries whose versions a store's provenance records.
 LIBRARIES = ("xarray", "zarr", "filelock", "tqdm", "sympy")
 
@@ -99,14 +103,16 @@ def grid_arrays(d: SweepDefinition, bshape) -> list[ArraySpec]:
 
 
 def bookkeeping(d: SweepDefinition, bshape) -> list[ArraySpec]:
-    """``block_done`` over the block grid (one chunk per block)."""
+    """``block_done`` and ``block_checksum`` over the block grid (one chunk per block)."""
     nb = block_grid(d.shape, bshape)
     dims = tuple(f"block_{x}" for x in d.dims)
     one = (1,) * len(nb)
     chunks = [int(b) for b in bshape]
     done_attrs = {"long_name": "1 once the block's data are written", "block_shape": chunks}
+    sum_attrs = {"long_name": "SHA-256 of the block's grid arrays (written before block_done)"}
     return [
         ArraySpec("block_done", dims, np.dtype(np.int8), 0, done_attrs, None, nb, one),
+        ArraySpec("block_checksum", dims, str, "", sum_attrs, None, nb, one),
     ]
 
 
@@ -126,3 +132,22 @@ def store_attrs(d: SweepDefinition, bshape) -> dict:
 def json_round_trip(value):
     """``value`` as a store's JSON attributes give it back (tuples become lists, ...)."""
     return json.loads(json.dumps(value))
+
+
+def digest_update(h, name: str, values) -> None:
+    """Feed one array of a block into the SHA-256 ``h`` (see :func:`block_digest`)."""
+    a = np.asarray(values)
+    h.update(name.encode() + b"\0" + repr(a.shape).encode() + b"\0")
+    if a.dtype.kind in "OUST":  # text: the strings, unambiguously
+        h.update(b"text\0" + json.dumps([str(x) for x in a.ravel()]).encode())
+    else:
+        h.update(a.dtype.str.encode() + b"\0" + np.ascontiguousarray(a).tobytes())
+
+
+def block_digest(arrays) -> str:
+    """SHA-256 (hex) of a block's grid arrays ``{name: array of the block's shape}``, in name
+    order, each cast to its stored dtype (text compared as strings)."""
+    h = hashlib.sha256()
+    for name in sorted(arrays):
+        digest_update(h, name, arrays[name])
+    return h.hexdigest()

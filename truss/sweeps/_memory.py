@@ -55,6 +55,14 @@ class MemoryStore:
     def release(self) -> None:
         """Nothing to release (the zarr store's writer lock has no in-memory counterpart)."""
 
+    def verify(self, blocks) -> list:
+        """Blocks whose data do not match their checksum: none in memory."""
+        return []
+
+    def mark_pending(self, blocks) -> None:
+        for b in blocks:
+            self._arrays["block_done"][b] = 0
+
     def done_blocks(self) -> np.ndarray:
         """``block_done`` as a bool array over the block grid."""
         return self._arrays["block_done"] == 1

@@ -7,19 +7,26 @@ Layout (zarr format 3, consolidated metadata, readable with :func:`xarray.open_z
   filled with NaN (0 for counts, False for flags); one zarr chunk per block;
 * ``status`` (int8 per point: 0 not computed, 1 computed, 2 failed) and ``error_message``
   (the failure's message, ``""`` otherwise), chunked like the variables;
-* ``block_done`` (int8 per block): 1 once the block's data and status are written;
+* ``block_checksum`` (text per block): the SHA-256 of the block's values of every grid array,
+  and ``block_done`` (int8 per block): 1 once the block's data, status and checksum are written;
 * attributes: the sweep's settings, ``sweep_definition`` (canonical JSON) and its SHA-256,
   ``block_shape``, ``provenance`` and ``invocations`` (one record per finished run).
 
 Every chunk is written to a temporary file and renamed (zarr's local store), and a block is
-marked done only after its data: a killed writer leaves a readable store whose
+marked done only after its data and checksum: a killed writer leaves a readable store whose
 done blocks are complete. A new store is built in a temporary folder beside the target and
 renamed onto it. Only the process running the sweep writes (:class:`~._lock.WriterLock`);
 workers return their blocks to it.
+
+A store checks itself when a sweep resumes (:meth:`SweepStore.verify`): every array's own
+metadata must be readable, the coordinates are rewritten if they differ from the definition's,
+and every block marked done is read back and compared with its checksum; a block whose data
+are missing, truncated or different is computed again.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import pathlib
@@ -40,8 +47,10 @@ from ._layout import (
     FORMAT,
     STATUS,
     ArraySpec,
+    block_digest,
     bookkeeping,
     coordinates,
+    digest_update,
     grid_arrays,
     store_attrs,
 )
@@ -151,12 +160,80 @@ class SweepStore:
         """Points recorded as failed in the store."""
         return int(np.sum(np.asarray(self.group["status"][...]) == STATUS["failed"]))
 
+    # ------------------------------------------------------------------ checking
+    def verify(self, blocks) -> list:
+        """The blocks among ``blocks`` (marked done) whose stored data do not match their
+        checksum: a chunk missing, truncated (it cannot be decoded) or changed.
+
+        First checks the metadata of every array (:class:`ParameterError`, one line naming the
+        store, if one cannot be read) and rewrites coordinates that differ from the
+        definition's.
+        """
+        self._check_metadata()
+        self._repair_coordinates()
+        blocks = [tuple(b) for b in blocks]
+        if not blocks:
+            return []
+        sums = _read_per_block(self.group["block_checksum"], blocks, lambda b: b)
+        hashes = {b: hashlib.sha256() for b in blocks}
+        bad = {b for b in blocks if not sums.get(b)}
+        for spec in sorted(grid_arrays(self.definition, self.block_shape), key=_name):
+            values = _read_per_block(self.group[spec.name], blocks, self._slices)
+            for b in blocks:
+                if b in values:
+                    digest_update(hashes[b], spec.name, values[b])
+                else:
+                    bad.add(b)
+        bad |= {b for b in blocks if hashes[b].hexdigest() != str(sums.get(b, ""))}
+        return [b for b in blocks if b in bad]
+
+    def mark_pending(self, blocks) -> None:
+        """Clear the done mark of ``blocks`` (before they are computed again)."""
+        for b in blocks:
+            self.group["block_done"][tuple(b)] = 0
+
     def _slices(self, block):
         return block_slices(block, self.definition.shape, self.block_shape)
 
+    def _check_metadata(self) -> None:
+        """Every array's own ``zarr.json`` is readable and matches the layout."""
+        zarr = _zarr()
+        g = zarr.open_group(self._store, mode="r", use_consolidated=False)
+        d, bshape = self.definition, self.block_shape
+        for spec in coordinates(d) + grid_arrays(d, bshape) + bookkeeping(d, bshape):
+            try:
+                shape = tuple(g[spec.name].shape)
+            except Exception as exc:  # noqa: BLE001 - JSON, zarr and key errors alike
+                reason = f"{type(exc).__name__}: {' '.join(str(exc).split())}"[:160]
+            else:
+                if shape == tuple(spec.shape):
+                    continue
+                reason = f"shape {shape} instead of {tuple(spec.shape)}"
+            raise ParameterError(
+                f"{self.name} {str(self.path)!r} is damaged: the metadata of {spec.name!r} "
+                f"cannot be read ({reason}); remove the store or use another {self.name} to "
+                "compute the sweep again"
+            )
+
+    def _repair_coordinates(self) -> None:
+        """Rewrite the coordinates that cannot be read or differ from the definition's."""
+        changed = False
+        for spec in coordinates(self.definition):
+            arr = self.group[spec.name]
+            try:
+                same = np.array_equal(np.asarray(arr[...]), spec.values, equal_nan=True)
+            except Exception:  # noqa: BLE001 - a damaged chunk: codecs raise many types
+                same = False
+            if not same:
+                arr[...] = spec.values
+                changed = True
+        if changed:
+            _consolidate(self._store)
+
     # ------------------------------------------------------------------ writing
     def write_block(self, result: dict) -> None:
-        """Write a computed block: variables, status and messages, then its done mark."""
+        """Write a computed block: variables, status and messages, its checksum, then its
+        done mark."""
         block = tuple(result["block"])
         sl = self._slices(block)
         shape = np.shape(result["status"])
@@ -174,6 +251,7 @@ class SweepStore:
         arrays["error_message"] = messages.astype(str)
         for key, value in arrays.items():
             self.group[key][sl] = value
+        self.group["block_checksum"][block] = block_digest(arrays)
         self.group["block_done"][block] = 1
 
     def record_invocation(self, record: dict) -> None:
@@ -187,8 +265,32 @@ class SweepStore:
     # ------------------------------------------------------------------ reading
     def dataset(self, *, keep_bookkeeping: bool = False):
         """The store as an in-memory :class:`xarray.Dataset` (``error_message`` as Python
-        strings; ``block_done`` dropped unless ``keep_bookkeeping``)."""
+        strings; ``block_done`` and ``block_checksum`` dropped unless ``keep_bookkeeping``)."""
         return _load(self._store, keep_bookkeeping)
+
+
+def _name(spec: ArraySpec) -> str:
+    return spec.name
+
+
+def _read_per_block(arr, blocks, slicer) -> dict:
+    """``{block: values}`` of ``arr`` at each block's slices; blocks whose chunk cannot be
+    decoded are left out. One read of the whole array when it decodes, else one per block."""
+    try:
+        whole = np.asarray(arr[...])
+    except Exception:  # noqa: BLE001 - a damaged chunk: codecs raise many types
+        whole = None
+    out = {}
+    for b in blocks:
+        sl = slicer(b)
+        if whole is not None:
+            out[b] = whole[sl]
+            continue
+        try:
+            out[b] = np.asarray(arr[sl])
+        except Exception:  # noqa: BLE001 - this block's chunk is damaged
+            continue
+    return out
 
 
 def _create_array(g, spec: ArraySpec):
