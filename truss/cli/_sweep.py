@@ -48,12 +48,15 @@ _ROD_ONLY = (
 
 
 def _grid(name):
+    """The argparse type of a grid option: a validated specification, built only after the
+    size budget is checked (:func:`_check_size`)."""
+
     def convert(text):
-        from ..sweeps import parse_grid
+        from ..sweeps._grid import grid_spec
         from ..validation import ParameterError
 
         try:
-            return parse_grid(text, name)
+            return grid_spec(text, name)
         except ParameterError as exc:
             raise argparse.ArgumentTypeError(str(exc)) from None
 
@@ -71,8 +74,9 @@ def register(subparsers) -> None:
         "command to complete an interrupted sweep; nothing done is computed again, and a done "
         "block whose data fail their checksum is computed again); --out FILE.nc writes NetCDF "
         "at the end. --scheduler local:N or tcp://HOST:PORT runs the blocks on Dask. Stores, "
-        'NetCDF and Dask need the optional libraries of pip install "vmtruss[sweeps]". Truss '
-        "rates and times are in --time-unit: 't_osc' (the paper's t~ = t^/t_osc, default) or "
+        'NetCDF and Dask need the optional libraries of pip install "vmtruss[sweeps]". A sweep '
+        "of more points than --max-points is refused before anything is allocated. Truss rates "
+        "and times are in --time-unit: 't_osc' (the paper's t~ = t^/t_osc, default) or "
         "'natural' (t^ = alpha sqrt(k/m) t); rod rates per t*; phases in radians. Grids are "
         f"{_GRID_HELP}.",
     )
@@ -220,6 +224,13 @@ def _add_run_options(p) -> None:
         help="points per block, the unit of work and of storage (default 256-2048 for the compiled "
         "truss path, 4 for the reference path and the rod; an existing store keeps its own)",
     )
+    p.add_argument(
+        "--max-points",
+        type=int_in_range("--max-points", 1, 10**15),
+        default=None,
+        help="the size budget: a sweep of more points is refused before anything is allocated "
+        "(default 10000000 for the truss, about 200 bytes a point in memory; 100000 for the rod)",
+    )
 
 
 def _add_output_options(p) -> None:
@@ -326,6 +337,29 @@ def _check_extras(args, kind) -> None:
         require_dask(f"--scheduler {args.scheduler!r}")
 
 
+#: The grid options (dest), built after the size check.
+_GRIDS = ("rates", "dalpha", "gamma", "psi_a0", "force")
+
+
+def _check_size(args, rod: bool) -> None:
+    """Refuse, before any grid is built, a sweep over the budget of ``--max-points``."""
+    from ..sweeps._budget import check_size
+
+    amp = next((n for n in ("gamma", "psi_a0", "force") if getattr(args, n) is not None), None)
+    sizes = {"rates": args.rates.size}
+    sizes["dalpha"] = 1 if args.dalpha is None else args.dalpha.size
+    sizes[amp or "gamma"] = 1 if amp is None else getattr(args, amp).size
+    sizes["phases"] = args.nphase
+    check_size("rod" if rod else "truss", sizes, args.max_points, option="--max-points")
+
+
+def _build_grids(args) -> None:
+    for dest in _GRIDS:
+        spec = getattr(args, dest, None)
+        if spec is not None:
+            setattr(args, dest, spec.values())
+
+
 def _definition(args):
     """The sweep definition of the command line."""
     from ..sweeps import SWEEP_DEFAULTS, phase_grid, rod_definition, truss_definition
@@ -350,6 +384,7 @@ def _definition(args):
         0.0 if no_amplitude else args.gamma,
         args.psi_a0,
         {},
+        args.max_points,
     )
 
 
@@ -390,6 +425,7 @@ def _rod_definition(args, phases, rod_definition):
             error_estimate=args.error_estimate is not False,
             accuracy=args.accuracy,
             mesh_error=bool(args.mesh_error),
+            max_points=args.max_points,
         )
     except ParameterError as exc:
         msg = str(exc).replace("sweep force instead", "use --force instead")
@@ -426,6 +462,8 @@ def _main(args) -> int:
     if args.export is not None:
         check_out_file(args.export, "--export", zarr_ok=False)
     _check_extras(args, kind)  # before anything starts
+    _check_size(args, rod)  # before any grid is built
+    _build_grids(args)
     exp, d = _definition(args)
     store = args.out.rstrip("/") if kind == "zarr" else None
     executor = as_executor(args.scheduler, n_workers=args.workers, name="--scheduler")
@@ -437,6 +475,7 @@ def _main(args) -> int:
             chunk=args.chunk,
             progress=_progress(args),
             name="--out",
+            max_points=args.max_points,
         )
     except OSError as exc:  # the folder vanished or the disk is full meanwhile
         raise UserError(f"cannot write --out {args.out!r}: {exc.strerror or exc}") from None

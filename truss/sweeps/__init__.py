@@ -15,9 +15,12 @@ Rates are per ``time_unit``: ``"t_osc"`` (default, the paper's ``t̃ = t̂/t_osc
 In-memory sweeps need only the core install. Zarr stores, NetCDF files and Dask executors need
 the optional libraries of the ``sweeps`` extra (``pip install "vmtruss[sweeps]"``), imported
 only when asked for; without them the call raises :class:`MissingExtraError` (a
-:class:`~truss.ParameterError`) naming the extra, before anything is computed.
+:class:`~truss.ParameterError`) naming the extra, before anything is computed. A sweep of more
+points than its budget (``max_points``, :data:`MAX_POINTS`) is refused before anything is
+allocated.
 """
 
+from ._budget import MAX_POINTS
 from ._definition import RodTemplate, SweepDefinition
 from ._engine import SweepRun, run_sweep
 from ._envelope import growth_surface, phase_envelope
@@ -30,6 +33,7 @@ from ._run import METHODS, SWEEP_DEFAULTS, rod_definition, rod_sweep, sweep, tru
 from ._store import SweepStore, open_sweep
 
 __all__ = [
+    "MAX_POINTS",
     "METHODS",
     "SWEEP_DEFAULTS",
     "DaskExecutor",

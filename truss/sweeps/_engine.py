@@ -11,6 +11,7 @@ import numpy as np
 from ..files import now
 from ..validation import as_int_in_range
 from ._blocks import block_ids, block_shape, block_slices
+from ._budget import check_size
 from ._definition import SweepDefinition
 from ._executors import as_executor
 from ._extras import require_store
@@ -94,6 +95,7 @@ def run_sweep(
     chunk: int | None = None,
     progress: bool = True,
     name: str = "out",
+    max_points: int | None = None,
 ) -> SweepRun:
     """Compute the points of ``definition`` that the store at ``out`` does not hold yet.
 
@@ -121,16 +123,20 @@ def run_sweep(
         A tqdm progress bar over the points to compute (advances as blocks finish).
     name : str
         How ``out`` is named in error messages (``"--out"`` on the command line).
+    max_points : int, optional
+        The size budget (:func:`truss.sweeps._budget.check_size`; default 10⁷ truss points,
+        10⁵ rod points).
 
     Raises
     ------
     ParameterError
-        A different sweep in ``out``, a damaged store's metadata, or
+        A sweep over the budget, a different sweep in ``out``, a damaged store's metadata, or
         a missing optional library (:class:`~truss.sweeps._extras.MissingExtraError`), before
         anything is computed.
     """
     t0 = time.perf_counter()
     d = definition
+    check_size(d.model, dict(zip(d.dims, d.shape, strict=True)), max_points)
     if out is not None:
         require_store(f"{name} {str(out)!r}")
     own = not hasattr(executor, "run")

@@ -3,20 +3,45 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..validation import ParameterError, as_finite, as_int_in_range
 
-__all__ = ["parse_grid", "as_axis", "phase_grid"]
+__all__ = ["parse_grid", "grid_spec", "GridSpec", "as_axis", "phase_grid", "MAX_AXIS"]
+
+#: Most points of one axis given as a range.
+MAX_AXIS: int = 10_000_000
 
 
-def parse_grid(text: str, name: str) -> np.ndarray:
-    """Parse a grid specification.
+@dataclass(frozen=True)
+class GridSpec:
+    """A validated grid specification, not yet built (its :attr:`size` is known first).
 
-    Accepted forms: a comma-separated list ``"0.1,0.5,1"``; a linear range ``"lo:hi:n"``; a
-    logarithmic range ``"lo:hi:n:log"`` (``lo, hi > 0``). ``n`` is the number of points,
-    end points included.
+    Attributes
+    ----------
+    text : str
+        The specification as given.
+    size : int
+        Number of points.
+    """
+
+    text: str
+    size: int
+    _range: tuple | None = None
+    _values: tuple | None = None
+
+    def values(self) -> np.ndarray:
+        """The grid's points (a float array of :attr:`size` values)."""
+        if self._values is not None:
+            return np.array(self._values, dtype=float)
+        lo, hi, n, log = self._range
+        return np.geomspace(lo, hi, n) if log else np.linspace(lo, hi, n)
+
+
+def grid_spec(text: str, name: str) -> GridSpec:
+    """Validate a grid specification without building it (see :func:`parse_grid`).
 
     Raises
     ------
@@ -33,13 +58,28 @@ def parse_grid(text: str, name: str) -> np.ndarray:
             raise ParameterError(f"{name} must be {forms} (got {text!r})")
         lo = as_finite(f"{name} (range start)", parts[0])
         hi = as_finite(f"{name} (range end)", parts[1])
-        n = as_int_in_range(f"{name} (number of points)", parts[2], 1, 10_000_000)
-        if len(parts) == 4 and parts[3] == "log":
-            if not (lo > 0 and hi > 0):
-                raise ParameterError(f"{name}: a log range needs lo, hi > 0 (got {text!r})")
-            return np.geomspace(lo, hi, n)
-        return np.linspace(lo, hi, n)
-    return np.array([as_finite(name, p) for p in text.split(",")], dtype=float)
+        n = as_int_in_range(f"{name} (number of points)", parts[2], 1, MAX_AXIS)
+        log = len(parts) == 4 and parts[3] == "log"
+        if log and not (lo > 0 and hi > 0):
+            raise ParameterError(f"{name}: a log range needs lo, hi > 0 (got {text!r})")
+        return GridSpec(text, n, _range=(lo, hi, n, log))
+    values = tuple(as_finite(name, p) for p in text.split(","))
+    return GridSpec(text, len(values), _values=values)
+
+
+def parse_grid(text: str, name: str) -> np.ndarray:
+    """Parse a grid specification.
+
+    Accepted forms: a comma-separated list ``"0.1,0.5,1"``; a linear range ``"lo:hi:n"``; a
+    logarithmic range ``"lo:hi:n:log"`` (``lo, hi > 0``). ``n`` is the number of points,
+    end points included (at most :data:`MAX_AXIS`).
+
+    Raises
+    ------
+    ParameterError
+        Naming ``name`` and the accepted forms.
+    """
+    return grid_spec(text, name).values()
 
 
 def as_axis(name: str, values, *, positive: bool = False, nonnegative: bool = False) -> np.ndarray:

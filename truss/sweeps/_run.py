@@ -19,6 +19,7 @@ import numpy as np
 
 from ..dynamics import Experiment, as_experiment
 from ..validation import ParameterError
+from ._budget import check_size
 from ._definition import RodTemplate, SweepDefinition
 from ._engine import run_sweep
 from ._grid import as_axis
@@ -53,6 +54,7 @@ def sweep(
     chunk: int | None = None,
     out=None,
     scheduler=None,
+    max_points: int | None = None,
     **kwargs,
 ):
     """Run a grid of unloading experiments.
@@ -93,6 +95,9 @@ def sweep(
     scheduler : str or executor, optional
         ``"local"`` (default), ``"local:N"`` (a Dask LocalCluster of N workers) or
         ``"tcp://HOST:PORT"`` (:func:`truss.sweeps.as_executor`; needs the ``sweeps`` extra).
+    max_points : int, optional
+        The size budget: a grid of more points is refused before anything is allocated
+        (default 10⁷, about 2 GB of dataset; see :mod:`truss.sweeps._budget`).
     **kwargs
         Fields of :class:`~truss.dynamics.Experiment` (``mu0``, ``protocol``, ``model``,
         ``beta``, ``l0c``, ``alpha``, ``t_osc``, ``time_unit``, ``window``, ``t_ramp``,
@@ -117,8 +122,8 @@ def sweep(
         ``attrs["units"]``; the dataset's attrs record every setting, the definition and its
         provenance.
     """
-    d = truss_definition(experiment, rate, phase, dalpha, gamma, psi_a0, kwargs)
-    return _finished(d, out, scheduler, n_workers, chunk, progress)
+    d = truss_definition(experiment, rate, phase, dalpha, gamma, psi_a0, kwargs, max_points)
+    return _finished(d, out, scheduler, n_workers, chunk, progress, max_points)
 
 
 def _base_and_axes(experiment, rate, phase, dalpha, gamma, psi_a0, kwargs):
@@ -163,11 +168,15 @@ def truss_definition(
     gamma=None,
     psi_a0=None,
     kwargs=None,
+    max_points=None,
 ) -> SweepDefinition:
-    """The :class:`SweepDefinition` of a truss sweep, from the arguments of :func:`sweep`."""
+    """The :class:`SweepDefinition` of a truss sweep, from the arguments of :func:`sweep`
+    (a grid of more than ``max_points`` points is refused, see :func:`sweep`)."""
     base, (rates, phases, dalphas, amp_name, amps) = _base_and_axes(
         experiment, rate, phase, dalpha, gamma, psi_a0, dict(kwargs or {})
     )
+    sizes = {"rate": rates.size, "dalpha": dalphas.size, amp_name: amps.size, "phase": phases.size}
+    check_size("truss", sizes, max_points)
     template = base.replace(rate=float(rates[0]), dalpha=0.0, psi_a0=0.0, phase=0.0)
     return SweepDefinition("truss", template, rates, dalphas, amps, phases, amp_name)
 
@@ -188,12 +197,21 @@ def rod_definition(
     error_estimate: bool = True,
     accuracy: float | None = None,
     mesh_error: bool = False,
+    max_points: int | None = None,
 ) -> SweepDefinition:
     """The :class:`SweepDefinition` of a rod sweep (see :func:`rod_sweep`)."""
     from .. import rod  # deferred: truss.rod (mpmath, the compiled rod) only for rod sweeps
 
     arch = rod.ArchSpec() if arch is None else arch
     protocol = rod.Protocol(**ROD_DEFAULTS) if protocol is None else protocol
+    amp = ("gamma", gamma) if gamma is not None else ("force", force)
+    sizes = {
+        "rate": np.size(protocol.rate if rate is None else rate),
+        "dalpha": np.size(dalpha),
+        amp[0]: np.size(0.0 if amp[1] is None else amp[1]),
+        "phase": np.size(phase),
+    }
+    check_size("rod", sizes, max_points)
     template = RodTemplate(arch, protocol, error_estimate, accuracy, mesh_error)
     rates = as_axis("rate (per t*)", protocol.rate if rate is None else rate, positive=True)
     for r in rates:  # the rod's own range check, naming the rate
@@ -239,6 +257,7 @@ def rod_sweep(
     chunk: int | None = None,
     out=None,
     scheduler=None,
+    max_points: int | None = None,
 ):
     """Run a grid of rod experiments (:func:`truss.rod.run`).
 
@@ -269,6 +288,9 @@ def rod_sweep(
         relative ``accuracy`` on θ_max, Richardson in the nodes); see :class:`RodTemplate`.
     n_workers, progress, chunk, out, scheduler
         As for :func:`sweep` (rod blocks default to 4 points).
+    max_points : int, optional
+        The size budget (default 10⁵ rod points, about a day of one core; see
+        :mod:`truss.sweeps._budget`).
 
     Returns
     -------
@@ -291,11 +313,12 @@ def rod_sweep(
         error_estimate=error_estimate,
         accuracy=accuracy,
         mesh_error=mesh_error,
+        max_points=max_points,
     )
-    return _finished(d, out, scheduler, n_workers, chunk, progress)
+    return _finished(d, out, scheduler, n_workers, chunk, progress, max_points)
 
 
-def _finished(d: SweepDefinition, out, scheduler, n_workers, chunk, progress):
+def _finished(d: SweepDefinition, out, scheduler, n_workers, chunk, progress, max_points):
     """Run ``d`` and return its dataset (a warning names the first failed point)."""
     run = run_sweep(
         d,
@@ -304,6 +327,7 @@ def _finished(d: SweepDefinition, out, scheduler, n_workers, chunk, progress):
         n_workers=n_workers,
         chunk=chunk,
         progress=progress,
+        max_points=max_points,
     )
     ds = run.dataset()
     if not run.failed_total:  # every point computed: no messages to carry
