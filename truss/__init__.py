@@ -2,9 +2,10 @@
 
 The packages, in layers from the bottom up (a module imports only from its own layer or below):
 
-1. ``truss.constants``, ``truss.validation`` — the paper's named constants (``T_OSC = 9.477``,
-   ``T_STAR = 0.108``, β, L0C, μ_c, μ*) and the parameter checks shared by the API, the CLI and
-   scene files (:class:`ParameterError`).
+1. ``truss.constants``, ``truss.validation``, ``truss.files`` — the paper's named constants
+   (``T_OSC = 9.477``, ``T_STAR = 0.108``, β, L0C, μ_c, μ*), the parameter checks shared by the
+   API, the CLI and scene files (:class:`ParameterError`), atomic file writes and the
+   provenance record of written results.
 2. ``truss.symbolic`` — SymPy derivation of the exact truss and its small-clamp-angle
    expansion (imports SymPy).
 3. ``truss.codegen`` — generation of the numerical code of each model level, and access to it
@@ -30,8 +31,9 @@ unloading experiment and is carried through ``simulate``, ``critical_rate``, ``p
 
 Conventions: natural time ``t̂ = α√(k/m)·t``; the paper's time ``t̃ = t̂/t_osc``; rates say their
 unit (``time_unit="t_osc"`` or ``"natural"``); angles are multiples of the clamp angle α.
-``import truss`` loads the science core only (none of SymPy, matplotlib, xarray, Dask, zarr,
-h5py).
+``import truss`` imports none of SymPy, Matplotlib, xarray, Dask, zarr or h5py: each is imported
+by the function that needs it. Zarr sweep stores, NetCDF files and Dask executors need the
+optional extra ``pip install "vmtruss[sweeps]"``.
 """
 
 from ._version import __version__

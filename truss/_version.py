@@ -1,3 +1,3 @@
-"""The toolkit's version (one place; ``truss.__version__`` re-exports it)."""
+"""The toolkit's version (the one place it is written; ``pyproject.toml`` states the same)."""
 
 __version__ = "0.1.0"

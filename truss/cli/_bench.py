@@ -32,7 +32,8 @@ def register(subparsers) -> None:
 
 
 def _main(args) -> int:
-    from ..measurement import measure_work_precision, provenance
+    from ..files import provenance
+    from ..measurement import measure_work_precision
 
     paths = None if args.paths is None else [s.strip() for s in args.paths.split(",") if s]
     if args.plot is not None and not args.plot.parent.is_dir():

@@ -48,12 +48,15 @@ _ROD_ONLY = (
 
 
 def _grid(name):
+    """The argparse type of a grid option: a validated specification, built only after the
+    size budget is checked (:func:`_check_size`)."""
+
     def convert(text):
-        from ..sweeps import parse_grid
+        from ..sweeps._grid import grid_spec
         from ..validation import ParameterError
 
         try:
-            return parse_grid(text, name)
+            return grid_spec(text, name)
         except ParameterError as exc:
             raise argparse.ArgumentTypeError(str(exc)) from None
 
@@ -62,21 +65,34 @@ def _grid(name):
 
 
 def register(subparsers) -> None:
-    from ..dynamics import WINDOWS
-    from ..statics import MODELS
-
     p = subparsers.add_parser(
         "sweep",
         help="run a grid of unloading experiments (truss or rod; local or Dask; resumable)",
         description="Run the unloading experiment of `vmtruss simulate` (or, with --model rod, "
         "of `vmtruss rod`) on the grid --rates x --dalpha x (--gamma | --psi-a0 | --force) x "
         "phases. --out STORE.zarr writes a resumable zarr store block by block (rerun the same "
-        "command to complete an interrupted sweep; nothing done is computed again); --out "
-        "FILE.nc writes NetCDF at the end. --scheduler local:N or tcp://HOST:PORT runs the "
-        "blocks on Dask. Truss rates and times are in --time-unit: 't_osc' (the paper's "
-        "t~ = t^/t_osc, default) or 'natural' (t^ = alpha sqrt(k/m) t); rod rates per t*; phases "
-        f"in radians. Grids are {_GRID_HELP}.",
+        "command to complete an interrupted sweep; nothing done is computed again, and a done "
+        "block whose data fail their checksum is computed again); --out FILE.nc writes NetCDF "
+        "at the end. --scheduler local:N or tcp://HOST:PORT runs the blocks on Dask. Stores, "
+        'NetCDF and Dask need the optional libraries of pip install "vmtruss[sweeps]". A sweep '
+        "of more points than --max-points is refused before anything is allocated. Truss rates "
+        "and times are in --time-unit: 't_osc' (the paper's t~ = t^/t_osc, default) or "
+        "'natural' (t^ = alpha sqrt(k/m) t); rod rates per t*; phases in radians. Grids are "
+        f"{_GRID_HELP}.",
     )
+    _add_grid_options(p)
+    add_start_options(p)
+    _add_model_options(p)
+    add_truss_parameters(p)
+    add_time_unit(p, "--rates, --t-ramp and output times (truss)")
+    add_tolerances(p)
+    _add_rod_options(p)
+    _add_run_options(p)
+    _add_output_options(p)
+    p.set_defaults(func=_main)
+
+
+def _add_grid_options(p) -> None:
     p.add_argument(
         "--rates",
         type=_grid("--rates"),
@@ -120,7 +136,12 @@ def register(subparsers) -> None:
         action="store_true",
         help="also report (and save to NetCDF) the phase envelope (max over phases)",
     )
-    add_start_options(p)
+
+
+def _add_model_options(p) -> None:
+    from ..dynamics import WINDOWS
+    from ..statics import MODELS
+
     p.add_argument(
         "--model",
         choices=(*MODELS, "rod"),
@@ -141,9 +162,9 @@ def register(subparsers) -> None:
         help="window of the maximum (truss default first-stroke, see `vmtruss simulate`; rod "
         "default snap: to the end of the snap motion; 'snap' is the rod's only)",
     )
-    add_truss_parameters(p)
-    add_time_unit(p, "--rates, --t-ramp and output times (truss)")
-    add_tolerances(p)
+
+
+def _add_rod_options(p) -> None:
     p.add_argument(
         "--method",
         choices=("fast", "reference"),
@@ -179,6 +200,9 @@ def register(subparsers) -> None:
         default=None,
         help="rod: add the rod's Richardson estimate of the mesh error (needs --nodes >= 41)",
     )
+
+
+def _add_run_options(p) -> None:
     p.add_argument(
         "--workers",
         type=int_in_range("--workers", 1, 1024),
@@ -200,6 +224,16 @@ def register(subparsers) -> None:
         help="points per block, the unit of work and of storage (default 256-2048 for the compiled "
         "truss path, 4 for the reference path and the rod; an existing store keeps its own)",
     )
+    p.add_argument(
+        "--max-points",
+        type=int_in_range("--max-points", 1, 10**15),
+        default=None,
+        help="the size budget: a sweep of more points is refused before anything is allocated "
+        "(default 10000000 for the truss, about 200 bytes a point in memory; 100000 for the rod)",
+    )
+
+
+def _add_output_options(p) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_no_error_estimate(p)
     p.add_argument(
@@ -218,7 +252,6 @@ def register(subparsers) -> None:
     )
     add_experiment_file(p)
     p.add_argument("--json", action="store_true", help="print a one-object JSON summary")
-    p.set_defaults(func=_main)
 
 
 def _finite_or_none(x):
@@ -289,6 +322,44 @@ def _check_model_options(args, rod: bool) -> None:
         raise UserError("--window snap is the rod's; the truss's default is first-stroke")
 
 
+def _check_extras(args, kind) -> None:
+    """The optional libraries the options need (one line naming the option and the extra)."""
+    from ..sweeps._executors import parse_scheduler
+    from ..sweeps._extras import require_dask, require_netcdf, require_store
+
+    if kind == "zarr":
+        require_store(f"--out {args.out!r}")
+    elif kind == "netcdf":
+        require_netcdf(f"--out {args.out!r}")
+    if args.export is not None:
+        require_netcdf(f"--export {args.export!r}")
+    if parse_scheduler(args.scheduler, name="--scheduler")[0] != "local":
+        require_dask(f"--scheduler {args.scheduler!r}")
+
+
+#: The grid options (dest), built after the size check.
+_GRIDS = ("rates", "dalpha", "gamma", "psi_a0", "force")
+
+
+def _check_size(args, rod: bool) -> None:
+    """Refuse, before any grid is built, a sweep over the budget of ``--max-points``."""
+    from ..sweeps._budget import check_size
+
+    amp = next((n for n in ("gamma", "psi_a0", "force") if getattr(args, n) is not None), None)
+    sizes = {"rates": args.rates.size}
+    sizes["dalpha"] = 1 if args.dalpha is None else args.dalpha.size
+    sizes[amp or "gamma"] = 1 if amp is None else getattr(args, amp).size
+    sizes["phases"] = args.nphase
+    check_size("rod" if rod else "truss", sizes, args.max_points, option="--max-points")
+
+
+def _build_grids(args) -> None:
+    for dest in _GRIDS:
+        spec = getattr(args, dest, None)
+        if spec is not None:
+            setattr(args, dest, spec.values())
+
+
 def _definition(args):
     """The sweep definition of the command line."""
     from ..sweeps import SWEEP_DEFAULTS, phase_grid, rod_definition, truss_definition
@@ -313,6 +384,7 @@ def _definition(args):
         0.0 if no_amplitude else args.gamma,
         args.psi_a0,
         {},
+        args.max_points,
     )
 
 
@@ -353,6 +425,7 @@ def _rod_definition(args, phases, rod_definition):
             error_estimate=args.error_estimate is not False,
             accuracy=args.accuracy,
             mesh_error=bool(args.mesh_error),
+            max_points=args.max_points,
         )
     except ParameterError as exc:
         msg = str(exc).replace("sweep force instead", "use --force instead")
@@ -381,7 +454,6 @@ def _main(args) -> int:
     import sys
 
     from ..sweeps import as_executor, export_netcdf, phase_envelope, run_sweep
-    from ..sweeps._executors import parse_scheduler
     from ._args import UserError
 
     rod = args.model == "rod"
@@ -389,7 +461,9 @@ def _main(args) -> int:
     kind = None if args.out is None else check_out_file(args.out)
     if args.export is not None:
         check_out_file(args.export, "--export", zarr_ok=False)
-    parse_scheduler(args.scheduler, name="--scheduler")  # before anything starts
+    _check_extras(args, kind)  # before anything starts
+    _check_size(args, rod)  # before any grid is built
+    _build_grids(args)
     exp, d = _definition(args)
     store = args.out.rstrip("/") if kind == "zarr" else None
     executor = as_executor(args.scheduler, n_workers=args.workers, name="--scheduler")
@@ -401,6 +475,7 @@ def _main(args) -> int:
             chunk=args.chunk,
             progress=_progress(args),
             name="--out",
+            max_points=args.max_points,
         )
     except OSError as exc:  # the folder vanished or the disk is full meanwhile
         raise UserError(f"cannot write --out {args.out!r}: {exc.strerror or exc}") from None
@@ -513,6 +588,11 @@ def _print_text(summary: dict, rod: bool) -> None:
         f"on {summary['executor']['executor']}: computed {summary['computed']}, reused "
         f"{summary['reused']}, failed {summary['failed']}; dims {summary['dims']}"
     )
+    if summary["recomputed"]:
+        print(
+            f"  {summary['recomputed']} points of blocks whose stored data failed their "
+            "checksum were computed again"
+        )
     if summary[f"{main}_max"] is not None:
         unit = " rad" if rod else ""
         print(

@@ -14,7 +14,7 @@ science packages:
 """
 
 from ._model_errors import measure_model_errors
-from ._refit import provenance, write_error_models
+from ._refit import write_error_models
 from ._workprecision import PATHS, REFERENCE_EXPERIMENT, Row
 from ._workprecision import measure as measure_work_precision
 
@@ -24,6 +24,5 @@ __all__ = [
     "Row",
     "measure_model_errors",
     "measure_work_precision",
-    "provenance",
     "write_error_models",
 ]

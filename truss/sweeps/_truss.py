@@ -10,10 +10,12 @@ failing points are recorded as failed.
 
 from __future__ import annotations
 
+import re
 from functools import lru_cache
 
 import numpy as np
 
+from ..dynamics import simulate
 from ..dynamics._fast import BatchArguments, batch_arguments, run_batch
 from ._definition import SweepDefinition
 
@@ -276,8 +278,6 @@ def _blank(dtype):
 
 
 def _strip_case(msg: str) -> str:
-    import re
-
     m = re.match(r"case \d+: (.*)", msg, flags=re.S)
     return m.group(1) if m else msg
 
@@ -296,8 +296,6 @@ def _fast_block(g: Grid, sl, n_threads):
 
 def reference_case(exp) -> dict:
     """One reference-path experiment; times in natural time."""
-    from ..dynamics import simulate
-
     r = simulate(exp)
     s = exp.unit_scale
     out = {
