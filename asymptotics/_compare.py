@@ -19,9 +19,9 @@ import math
 
 import numpy as np
 
+from truss.codegen import coefficients
 from truss.constants import BETA, L0C
 from truss.dynamics import phase_envelope, simulate
-from truss.statics import coefficients
 
 from ._float64 import Float64Solution
 from ._maxima import phase_optimal_max

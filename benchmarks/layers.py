@@ -40,7 +40,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("truss",),
 )
 
-#: The longest body (lines, without the docstring) of a hand-written function.
+#: The longest body (lines, docstring included) of a hand-written function.
 MAX_FUNCTION_LINES = 80
 
 PACKAGES = ("truss", "asymptotics")
@@ -148,21 +148,14 @@ def upward(edges) -> list[tuple[str, str]]:
 
 
 def long_functions(mods, limit: int = MAX_FUNCTION_LINES) -> list[tuple[int, str]]:
-    """Functions whose body (without its docstring) is longer than ``limit`` lines."""
+    """Functions whose body (docstring included) is longer than ``limit`` lines."""
     out = []
     for path in mods.values():
         for fn in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
             if not isinstance(fn, ast.FunctionDef | ast.AsyncFunctionDef):
                 continue
-            body = fn.body
-            first = body[0]
-            if (
-                len(body) > 1
-                and isinstance(first, ast.Expr)
-                and isinstance(first.value, ast.Constant)
-            ):
-                first = body[1]
-            lines = body[-1].end_lineno - first.lineno + 1
+            body = fn.body  # the whole body, its docstring included
+            lines = body[-1].end_lineno - body[0].lineno + 1
             if lines > limit:
                 out.append((lines, f"{path}:{fn.lineno} {fn.name}"))
     return sorted(out, reverse=True)

@@ -11,7 +11,7 @@ import pytest
 import sympy as sp
 
 from truss import symbolic as S  # noqa: E402
-from truss.codegen import MODEL_NAMES, load_coefficients, load_model  # noqa: E402
+from truss.codegen import MODELS, load_coefficients, load_model  # noqa: E402
 
 PARAMS = {"mu": (0.1, 0.5), "dalpha": (-0.3, 0.3), "alpha": (0.05, 0.4)}
 
@@ -35,7 +35,7 @@ def _random_point(level, rng):
 @pytest.fixture(scope="module")
 def symbolic_funcs():
     out = {}
-    for level in MODEL_NAMES:
+    for level in MODELS:
         eom = S.equations_of_motion(level)
         args = (*eom["states"], *eom["params"])
         out[level] = {
@@ -47,7 +47,7 @@ def symbolic_funcs():
     return out
 
 
-@pytest.mark.parametrize("level", MODEL_NAMES)
+@pytest.mark.parametrize("level", MODELS)
 def test_generated_matches_symbolic(level, symbolic_funcs, rng):
     mod = load_model(level)
     with mpmath.workdps(30):
@@ -74,7 +74,7 @@ def test_generated_matches_symbolic(level, symbolic_funcs, rng):
 
 
 def test_generated_metadata():
-    for level in MODEL_NAMES:
+    for level in MODELS:
         mod = load_model(level)
         assert mod.NSTATE == len(mod.STATES) and mod.NPARAM == len(mod.PARAMS)
     assert load_model("linear").STATES == ("psi_s", "psi_a", "dpsi_s", "dpsi_a")
@@ -264,7 +264,7 @@ def test_generated_modules_import_only_numpy_and_math():
         """
     )
     subprocess.run([sys.executable, "-c", code], check=True)
-    for name in (*MODEL_NAMES, "coefficients"):
+    for name in (*MODELS, "coefficients"):
         src = importlib.import_module(f"truss._generated.{name}").__file__
         text = open(src, encoding="utf-8").read()
         imports = {ln.split()[1] for ln in text.splitlines() if ln.startswith(("import ", "from "))}
@@ -272,9 +272,9 @@ def test_generated_modules_import_only_numpy_and_math():
 
 
 def test_cpp_headers_match_python(rng, run_cpp):
-    cases = {level: _random_point(level, rng) for level in MODEL_NAMES}
+    cases = {level: _random_point(level, rng) for level in MODELS}
     lines = ["#include <cstdio>"]
-    lines += [f'#include "generated/{level}.h"' for level in MODEL_NAMES]
+    lines += [f'#include "generated/{level}.h"' for level in MODELS]
     lines.append("int main() {")
     for level, (y, p) in cases.items():
         n = len(y)

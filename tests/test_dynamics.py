@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from truss import ParameterError, statics
+from truss import ParameterError, codegen, statics
 from truss.dynamics import _protocols as P
 from truss.dynamics import available_models, initial_state, phase_envelope, simulate
 
@@ -80,7 +80,7 @@ def _startup_amplitude(rate, protocol):
     t = np.linspace(0, 9 * 0.999, 300)
     z = r.trajectory.reduced(t)
     mu = P.mu_of_t(t, 0.5, rate, protocol)
-    coef = statics.coefficients()
+    coef = codegen.coefficients()
     eq = np.array([statics.symmetric_equilibria(m, coef)["inverted"] for m in mu])
     return np.max(np.abs(z[0] - eq))
 

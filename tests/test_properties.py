@@ -19,8 +19,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from truss import ParameterError, phase_envelope, simulate
+from truss.codegen import MODELS
 from truss.dynamics import INTEGRATORS, METHODS, PROTOCOLS, TIME_UNITS, WINDOWS, Experiment
-from truss.statics import MODELS
 
 RTOL, ATOL = 1e-10, 1e-13
 #: Tolerance-normalised differences measured on these properties stay below 2.

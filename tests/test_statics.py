@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from truss import ParameterError, statics
+from truss import ParameterError, codegen, statics
 from truss.statics import _closed_form as cf
 from truss.statics._equilibrium import accel, accel_jacobian
 
@@ -12,7 +12,7 @@ BETA, L0C = 0.110, 0.655
 
 
 def _params(mu, dalpha=0.0, model="quartic", alpha=None, beta=BETA, l0c=L0C):
-    from truss.statics._models import param_vector
+    from truss.codegen import param_vector
 
     return param_vector(model, mu=mu, dalpha=dalpha, beta=beta, l0c=l0c, alpha=alpha)
 
@@ -21,8 +21,8 @@ def _params(mu, dalpha=0.0, model="quartic", alpha=None, beta=BETA, l0c=L0C):
 def test_closed_form_equilibria_are_zeros_of_generated_rhs(model):
     # The cubic g(ψ) = 0 of the closed forms and the generated equations must agree, which also
     # pins the sign convention of ψ_S (inverted state ψ_S < 0). Residual ~ rounding (1e-15).
-    mod = statics.load(model)
-    coef = statics.coefficients(BETA, L0C)
+    mod = codegen.load_model(model)
+    coef = codegen.coefficients(BETA, L0C)
     for mu in (0.26, 0.3, 0.5):
         roots = cf.symmetric_equilibria(mu, coef)
         assert roots["inverted"] < roots["saddle"] < 0 < roots["natural"]
@@ -61,7 +61,7 @@ def test_mu_star_closed_form_vs_continuation_vs_eigenvalue():
     assert folds[0].mu == pytest.approx(cp.mu_star, abs=1e-11)
     assert folds[0].q[0] == pytest.approx(cp.psi_star, abs=1e-6)
     # direct: at (ψ*, μ*) the accelerations vanish and the symmetric eigenvalue is zero
-    mod = statics.load("quartic")
+    mod = codegen.load_model("quartic")
     p = _params(cp.mu_star)
     assert np.max(np.abs(accel(mod, [cp.psi_star, 0.0], p))) < 1e-14
     lam = np.linalg.eigvals(accel_jacobian(mod, [cp.psi_star, 0.0], p)).real
@@ -72,8 +72,8 @@ def test_mu_star_closed_form_vs_continuation_vs_eigenvalue():
 
 
 def test_periods_closed_form_vs_generated_jacobian_and_t_osc():
-    coef = statics.coefficients(BETA, L0C)
-    m_s, m_a = cf.modal_masses(statics.load("quartic").kinetic, _params(0.25))
+    coef = codegen.coefficients(BETA, L0C)
+    m_s, m_a = cf.modal_masses(codegen.load_model("quartic").kinetic, _params(0.25))
     for state in ("inverted", "natural"):
         eq = statics.equilibrium(0.3, state=state)
         psi = eq.q[0]
@@ -110,7 +110,7 @@ def test_imperfect_fold_symmetric_and_two_thirds_law():
     # direct check of one fold: the equilibrium there has a zero eigenvalue
     br = statics.branch(0.3, mu_min=0.0, dalpha=1e-3, stop_at_fold=True, h_max=5e-3)
     f = [s for s in br.special if s.kind == "fold"][0]
-    lam = np.linalg.eigvals(accel_jacobian(statics.load("quartic"), f.q, _params(f.mu, 1e-3)))
+    lam = np.linalg.eigvals(accel_jacobian(codegen.load_model("quartic"), f.q, _params(f.mu, 1e-3)))
     assert np.min(np.abs(lam.real)) < 1e-9
 
 
@@ -174,7 +174,7 @@ def test_closed_forms_in_beta_and_l0c(rng):
     # μ* = (4β + 3·2^{1/3}β^{2/3})/(2(L+2)). The pitchfork is on the inverted branch iff ψ_c < ψ*.
     n_pitch = n_fold = 0
     for beta, lc in zip(rng.uniform(0.05, 0.3, 12), rng.uniform(0.3, 1.5, 12), strict=True):
-        coef = statics.coefficients(beta, lc)
+        coef = codegen.coefficients(beta, lc)
         mu_s, psi_s = cf.fold_closed_form(coef)
         assert psi_s == pytest.approx(-((beta / 2) ** (1 / 3)), rel=1e-13)
         assert mu_s == pytest.approx(

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from truss import ParameterError, codegen, statics
+from truss import ParameterError, codegen
 from truss.constants import T_OSC
 from truss.dynamics import Experiment, simulate
 from truss.dynamics import _protocols as P
@@ -30,7 +30,7 @@ def _normalised(a, b):
 def _independent_ends(exp: Experiment) -> dict:
     """t_snap and the ends of the three windows (natural time) from solve_ivp's events."""
     mod = codegen.load_model(exp.model)
-    c = statics.coefficients(exp.beta, exp.l0c)
+    c = codegen.coefficients(exp.beta, exp.l0c)
     r, mu0 = exp.rate_natural, exp.mu0
     rest = [{"dalpha": exp.dalpha, "beta": exp.beta, "l0c": exp.l0c}[n] for n in mod.PARAMS[1:]]
 

@@ -9,9 +9,9 @@ import re
 import sys
 
 from .. import validation as v
+from ..codegen import MODELS
 from ..constants import BETA, L0C, T_OSC
 from ..dynamics import PROTOCOLS, TIME_UNITS, WINDOWS
-from ..statics import MODELS
 
 __all__ = [
     "ArgumentParser",

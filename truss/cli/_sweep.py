@@ -139,8 +139,8 @@ def _add_grid_options(p) -> None:
 
 
 def _add_model_options(p) -> None:
+    from ..codegen import MODELS
     from ..dynamics import WINDOWS
-    from ..statics import MODELS
 
     p.add_argument(
         "--model",

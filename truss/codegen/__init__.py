@@ -10,40 +10,39 @@ code-generation sources that produced it.
 
 Public API
 ----------
-load_model(name)
+load_model(name), MODELS
     The generated module of a model level: ``"linear"``, ``"quartic"`` or ``"exact"``.
-load_coefficients()
-    The generated ``coefficients`` module (a0…a4, b1…b4, U0, slaved widths).
+load_coefficients(), coefficients(beta, l0c)
+    The generated ``coefficients`` module (a0…a4, b1…b4, U0, slaved widths), and its values.
+param_vector(model, ...), is_reduced(model)
+    A model's parameter tuple in its ``PARAMS`` order; whether it is a reduced (ψ_S, ψ_A) model.
 generate(root=None), check(root=None)
     Regenerate the files, or list those that are out of date.
 """
 
 from __future__ import annotations
 
-import importlib
+from ._models import (
+    MODELS,
+    REDUCED_MODELS,
+    coefficients,
+    is_reduced,
+    load_coefficients,
+    load_model,
+    param_vector,
+)
 
-from ..validation import as_choice
-
-__all__ = ["MODEL_NAMES", "load_model", "load_coefficients", "generate", "check"]
-
-MODEL_NAMES = ("linear", "quartic", "exact")
-
-
-def load_model(name: str):
-    """The generated module of model ``name`` (``"linear"``, ``"quartic"``, ``"exact"``).
-
-    Each module exposes ``STATES``, ``PARAMS``, ``NSTATE``, ``NPARAM``, ``rhs(t, y, *params)``,
-    ``jac(t, y, *params)``, ``potential(y, *params)`` and ``kinetic(y, *params)`` (natural time,
-    energies in units of k l0² α⁴); ``exact`` also has ``to_reduced``, ``from_reduced`` and
-    ``from_widths``.
-    """
-    as_choice("model", name, MODEL_NAMES)
-    return importlib.import_module(f"truss._generated.{name}")
-
-
-def load_coefficients():
-    """The generated module ``truss._generated.coefficients``."""
-    return importlib.import_module("truss._generated.coefficients")
+__all__ = [
+    "MODELS",
+    "REDUCED_MODELS",
+    "check",
+    "coefficients",
+    "generate",
+    "is_reduced",
+    "load_coefficients",
+    "load_model",
+    "param_vector",
+]
 
 
 def generate(root=None, *, cache: bool = True):

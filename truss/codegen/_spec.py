@@ -8,9 +8,11 @@ from pathlib import Path
 
 import sympy as sp
 
+from ._models import MODELS
+
 __all__ = ["ModelSpec", "CODE_NAMES", "model_specs", "input_hash", "MODEL_NAMES"]
 
-MODEL_NAMES = ("linear", "quartic", "exact")
+MODEL_NAMES = MODELS  # the generated model modules
 
 CODE_NAMES = {
     "psi_S": "psi_s",

@@ -29,7 +29,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .. import statics
+from .. import codegen, statics
 from ..validation import ParameterError
 from ._core import integrate_segment
 
@@ -128,8 +128,8 @@ def _state_at_mu0(key, mu_s: float, r: float) -> np.ndarray:
     y_s = _slow_manifold(key, mu_s, r)
     if mu_s == mu0:
         return y_s
-    p = statics.param_vector(model, mu=mu_s, dalpha=dalpha, beta=beta, l0c=l0c, alpha=alpha)
-    c = statics.coefficients(beta, l0c)
+    p = codegen.param_vector(model, mu=mu_s, dalpha=dalpha, beta=beta, l0c=l0c, alpha=alpha)
+    c = codegen.coefficients(beta, l0c)
     return integrate_segment(
         model,
         y_s,
@@ -146,7 +146,7 @@ def _state_at_mu0(key, mu_s: float, r: float) -> np.ndarray:
 def _step(key, mu_s: float) -> float:
     """Difference step in μ: small against the distance to the loss of the inverted state."""
     model, mu0, dalpha, beta, l0c, alpha = key
-    mu_loss, _ = statics.loss_of_inverted_state(statics.coefficients(beta, l0c))
+    mu_loss, _ = statics.loss_of_inverted_state(codegen.coefficients(beta, l0c))
     return min(0.02, 0.05 * (mu_s - mu_loss))
 
 
@@ -158,7 +158,7 @@ def _equilibria(key, mu_s: float) -> tuple:
     eq = statics.equilibrium(
         mu_s, state="inverted", dalpha=dalpha, model=model, beta=beta, l0c=l0c, alpha=alpha
     )
-    mod = statics.load(model)
+    mod = codegen.load_model(model)
     qs = {0: np.asarray(eq.q, dtype=float)}
     for sign in (1, -1):
         q = qs[0]
@@ -170,7 +170,7 @@ def _equilibria(key, mu_s: float) -> tuple:
 
 def _params(key, mu: float) -> tuple:
     model, mu0, dalpha, beta, l0c, alpha = key
-    return statics.param_vector(model, mu=mu, dalpha=dalpha, beta=beta, l0c=l0c, alpha=alpha)
+    return codegen.param_vector(model, mu=mu, dalpha=dalpha, beta=beta, l0c=l0c, alpha=alpha)
 
 
 def _d1(f, i: int, h: float):
@@ -200,7 +200,7 @@ def _slow_manifold(key, mu_s: float, r: float) -> np.ndarray:
 
 def _solve(key, mu: float, q, v, target, *, tol: float = 1e-14, maxiter: int = 20):
     """Solve ``a(q, v; μ) = target`` for ``q`` by Newton's method (``v`` fixed)."""
-    mod = statics.load(key[0])
+    mod = codegen.load_model(key[0])
     p = _params(key, mu)
     n = len(q)
     q = np.array(q, dtype=float)

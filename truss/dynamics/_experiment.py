@@ -21,7 +21,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .. import statics
+from .. import codegen, statics
 from ..constants import BETA, L0C, T_OSC
 from ..validation import (
     ATOL_MIN,
@@ -249,16 +249,16 @@ class Experiment:
     @cached_property
     def module(self):
         """The generated module of the model level (:func:`truss.codegen.load_model`)."""
-        return statics.load(self.model)
+        return codegen.load_model(self.model)
 
     @cached_property
     def coefficients(self) -> dict:
         """a0…a4, b1…b4 of the reduced energy at (β, L0C)."""
-        return statics.coefficients(self.beta, self.l0c)
+        return codegen.coefficients(self.beta, self.l0c)
 
     @cached_property
     def _param_template(self) -> tuple[tuple, int]:
-        p = statics.param_vector(
+        p = codegen.param_vector(
             self.model,
             mu=self.mu0,
             dalpha=self.dalpha,
@@ -303,14 +303,14 @@ class Experiment:
     def to_reduced(self, y, mu: float):
         """Reduced variables (ψ_S, ψ_A, dψ_S/dt̂, dψ_A/dt̂) of a model state at ``mu``."""
         y = np.asarray(y, dtype=float)
-        if statics.is_reduced(self.model):
+        if codegen.is_reduced(self.model):
             return y
         return np.asarray(self.module.to_reduced(y, *self.params(mu)), dtype=float)[:4]
 
     def from_reduced(self, z, mu: float, dmu: float = 0.0):
         """Model state of reduced variables ``z`` at ``mu`` (``dmu`` = dμ/dt̂)."""
         z = np.asarray(z, dtype=float)
-        if statics.is_reduced(self.model):
+        if codegen.is_reduced(self.model):
             return z
         return np.asarray(self.module.from_reduced(z, *self.params(mu), dmu=dmu), dtype=float)
 
@@ -334,7 +334,7 @@ def _validated(e: Experiment) -> dict:
     unit = "t_osc" if time_unit == "t_osc" else "natural time"
     v = {"time_unit": time_unit, "t_osc": t_osc}
     v["rate"] = None if e.rate is None else _rate(e.rate, unit, t_osc / scale)
-    v["model"] = as_choice("model", e.model, statics.MODELS)
+    v["model"] = as_choice("model", e.model, codegen.MODELS)
     v["protocol"] = as_choice("protocol", e.protocol, PROTOCOLS)
     v["mu0"] = as_finite("mu0", e.mu0)
     if v["mu0"] > MU0_MAX:

@@ -18,7 +18,7 @@ import numpy as np
 from scipy.integrate import solve_ivp as _solve_ivp
 from scipy.optimize import brentq
 
-from .. import statics
+from .. import codegen
 from ._experiment import INTEGRATORS, Experiment
 from ._protocols import T_STOP_EXTRA, mu_of_t, t_stop, window_end, window_mu_level
 
@@ -76,7 +76,7 @@ class Trajectory:
 
     def reduced(self, t):
         y = self(t)
-        if statics.is_reduced(self.exp.model):
+        if codegen.is_reduced(self.exp.model):
             return y
         # the ψ components of the exact conversion do not depend on μ (only the widths do)
         return self.exp.to_reduced(y, self.exp.mu0)
@@ -129,7 +129,7 @@ def _rhs_factory(exp: Experiment):
 
 
 def _psi_s_event(exp: Experiment):
-    if statics.is_reduced(exp.model):
+    if codegen.is_reduced(exp.model):
 
         def ev(t, y):
             return y[0]
@@ -146,7 +146,7 @@ def _psi_s_event(exp: Experiment):
 
 def _stroke_event(exp: Experiment):
     """``dψ_S/dt̂`` going from + to -: the end of the snap stroke (terminal)."""
-    if statics.is_reduced(exp.model):
+    if codegen.is_reduced(exp.model):
 
         def ev(t, y):
             return y[2]

@@ -9,7 +9,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .. import statics
+from .. import codegen, statics
 from ..validation import ParameterError
 from ._adiabatic import adiabatic_start
 
@@ -37,9 +37,9 @@ def _start_cached(model, mu0, dalpha, beta, l0c, alpha):
         )
 
     def params(mu):
-        return statics.param_vector(model, mu=mu, dalpha=dalpha, beta=beta, l0c=l0c, alpha=alpha)
+        return codegen.param_vector(model, mu=mu, dalpha=dalpha, beta=beta, l0c=l0c, alpha=alpha)
 
-    mod = statics.load(model)
+    mod = codegen.load_model(model)
     h = 1e-6 * max(1.0, abs(mu0))
     Fmu = statics.accel(mod, eq.q, params(mu0 + h)) - statics.accel(mod, eq.q, params(mu0 - h))
     Fmu /= 2 * h
@@ -82,7 +82,7 @@ def initial_state(exp, rate_natural=None, phase=None) -> np.ndarray:
         return y
     dpsi = exp.psi_a0 * np.cos(ph)
     dvel = -exp.psi_a0 * omega_a * np.sin(ph)
-    if statics.is_reduced(exp.model):
+    if codegen.is_reduced(exp.model):
         y = y.copy()
         y[..., 1] += dpsi
         y[..., 3] += dvel

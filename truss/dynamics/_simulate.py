@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from .. import statics
+from .. import codegen
 from .._display import block, number, per_time
 from ..validation import ParameterError, as_int_in_range
 from ._experiment import Experiment, as_experiment
@@ -309,7 +309,7 @@ def _simulate_fast(exp):
     y = np.empty((y0.size, 2))
     y[:, 0] = y0
     y[:, 1] = out["y_final"]
-    psi = y if statics.is_reduced(exp.model) else np.asarray(exp.to_reduced(y, exp.mu0))
+    psi = y if codegen.is_reduced(exp.model) else np.asarray(exp.to_reduced(y, exp.mu0))
     vmax, tmax = float(out["max_abs_psi_a"]), float(out["t_max"])
     return _result(exp, None, t_snap, vmax, tmax, w, t=t, y=y, psi=psi)
 

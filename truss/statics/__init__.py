@@ -1,9 +1,9 @@
 """Statics of the truss: equilibria, stability, folds and branch points, small oscillations.
 
 Closed forms (in the coefficients a_i, b_i of the reduced energy) where they exist, and
-pseudo-arclength continuation of the generated models otherwise. The model access
-(:func:`load`, :func:`param_vector`, :func:`is_reduced`) and the accelerations of a generated
-model (:func:`accel`, :func:`accel_jacobian`) are exported for the dynamics built on them. μ and
+pseudo-arclength continuation of the generated models otherwise (loaded through
+:mod:`truss.codegen`). The accelerations of a generated model (:func:`accel`,
+:func:`accel_jacobian`) are exported for the dynamics built on them. μ and
 ψ are dimensionless; frequencies are per natural time ``t̂ = α √(k/m) t``; periods are given in
 natural time units and in units of ``t_osc`` (the paper's time ``t̃ = t̂ / t_osc``).
 """
@@ -31,11 +31,8 @@ from ._closed_form import (
 )
 from ._continuation import Branch, SpecialPoint, continue_branch
 from ._equilibrium import Equilibrium, Mode, accel, accel_jacobian, newton_equilibrium
-from ._models import MODELS, REDUCED_MODELS, coefficients, is_reduced, load, param_vector
 
 __all__ = [
-    "MODELS",
-    "REDUCED_MODELS",
     "Branch",
     "CriticalPoints",
     "ExactCriticalPoints",
@@ -47,7 +44,6 @@ __all__ = [
     "accel_jacobian",
     "branch",
     "calibrate",
-    "coefficients",
     "continue_branch",
     "critical_points",
     "equilibrium",
@@ -55,13 +51,10 @@ __all__ = [
     "fold_closed_form",
     "from_reduced",
     "imperfect_fold",
-    "is_reduced",
-    "load",
     "loss_of_inverted_state",
     "newton_equilibrium",
     "natural_period",
     "oscillation_periods",
-    "param_vector",
     "pitchfork_closed_form",
     "symmetric_equilibria",
     "to_reduced",

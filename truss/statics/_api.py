@@ -13,6 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import fsolve
 
+from ..codegen import MODELS, coefficients, is_reduced, param_vector
+from ..codegen import load_model as load
 from ..constants import BETA, L0C, MU_C, MU_STAR, T_OSC
 from ..validation import (
     DALPHA_MAX,
@@ -28,7 +30,6 @@ from ..validation import (
 from . import _closed_form as cf
 from ._continuation import Branch, continue_branch
 from ._equilibrium import Equilibrium, analyse, newton_equilibrium
-from ._models import MODELS, coefficients, is_reduced, load, param_vector
 
 __all__ = [
     "CriticalPoints",

@@ -1,12 +1,13 @@
-"""Access to the generated model modules and their parameter vectors.
+"""Access to the generated model modules, their coefficients and parameter vectors.
 
-The equations of motion are never re-typed here: every numerical statement about a model goes
-through the generated module (``truss._generated.<name>``, loaded by
-:func:`truss.codegen.load_model`).
+The equations of motion are never re-typed anywhere: every numerical statement about a model
+goes through its generated module (``truss._generated.<name>``), loaded here. Loading needs only
+NumPy; SymPy is imported only to regenerate.
 """
 
 from __future__ import annotations
 
+import importlib
 from functools import lru_cache
 
 from ..constants import BETA, L0C
@@ -15,10 +16,11 @@ from ..validation import ParameterError, as_choice, as_finite, as_positive
 __all__ = [
     "MODELS",
     "REDUCED_MODELS",
-    "load",
     "coefficients",
-    "param_vector",
     "is_reduced",
+    "load_coefficients",
+    "load_model",
+    "param_vector",
 ]
 
 #: Model levels: the paper's linear-in-ψ_A equations, the full quartic reduced model, the exact
@@ -27,13 +29,21 @@ MODELS: tuple[str, ...] = ("linear", "quartic", "exact")
 REDUCED_MODELS: tuple[str, ...] = ("linear", "quartic")
 
 
-def load(name: str):
-    """Return the generated module of the model level ``name`` (``"linear"``, ``"quartic"``,
-    ``"exact"``), via :func:`truss.codegen.load_model`."""
-    as_choice("model", name, MODELS)
-    from ..codegen import load_model
+def load_model(name: str):
+    """The generated module of model ``name`` (``"linear"``, ``"quartic"``, ``"exact"``).
 
-    return load_model(name)
+    Each module exposes ``STATES``, ``PARAMS``, ``NSTATE``, ``NPARAM``, ``rhs(t, y, *params)``,
+    ``jac(t, y, *params)``, ``potential(y, *params)`` and ``kinetic(y, *params)`` (natural time,
+    energies in units of k l0² α⁴); ``exact`` also has ``to_reduced``, ``from_reduced`` and
+    ``from_widths``.
+    """
+    as_choice("model", name, MODELS)
+    return importlib.import_module(f"truss._generated.{name}")
+
+
+def load_coefficients():
+    """The generated module ``truss._generated.coefficients`` (a0…a4, b1…b4, U0, widths)."""
+    return importlib.import_module("truss._generated.coefficients")
 
 
 def is_reduced(name: str) -> bool:
@@ -43,8 +53,6 @@ def is_reduced(name: str) -> bool:
 
 @lru_cache(maxsize=256)
 def _coefficients(beta: float, l0c: float) -> dict:
-    from ..codegen import load_coefficients
-
     mod = load_coefficients()
     return {k: float(v) for k, v in mod.coefficients(beta, l0c).items()}
 
@@ -69,7 +77,7 @@ def param_vector(
 
     ``alpha`` (the clamp angle in radians) is required by, and only by, the exact model.
     """
-    mod = load(model)
+    mod = load_model(model)
     values = {
         "mu": as_finite("mu", mu),
         "dalpha": as_finite("dalpha", dalpha),
