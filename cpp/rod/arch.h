@@ -361,6 +361,78 @@ class Arch {
     return res;
   }
 
+  // Globalised Newton for a local minimum of E (used when static_solve stalls): the Hessian is
+  // shifted by sigma I until positive definite (inertia from LDL^T; sigma from 1e-8 max|H_ii|,
+  // times 4), and the step is accepted by an Armijo decrease of E, or, where E no longer
+  // resolves the decrease (round-off of the stiff stretching energy), by a decrease of |grad E|_2
+  // at an E not above E_0 + 1e-12 |E_0|. The |grad E|_inf merit of static_solve can stall far
+  // from the solution on coarse meshes (the Newton direction need not decrease the max norm, and
+  // a stiff axial correction then blocks every step); a descent direction of E cannot stall.
+  // Ends with static_solve's polish to the residual tolerance. Throws std::runtime_error.
+  [[nodiscard]] double descent_solve(std::vector<double>& q, int* iters = nullptr, int max_iter = 200) {
+    std::vector<double> g(n_), dq(n_), qt(n_), gt(n_), ab, shifted;
+    BandMatrix A(n_, KD, KD);
+    auto total = [&](const std::vector<double>& x, double& E) {
+      Energies e;
+      if (!rod_.energy(x.data(), e)) return false;
+      E = e.bending + e.stretching;
+      return std::isfinite(E);
+    };
+    auto l2 = [](const std::vector<double>& x) {
+      double s = 0.0;
+      for (double v : x) s += v * v;
+      return std::sqrt(s);
+    };
+    double E0 = 0.0;
+    if (!total(q, E0) || !rod_.gradient(q.data(), g.data()))
+      throw std::runtime_error("static solve: kinked initial guess");
+    const double tol = static_tolerance();
+    int it = 0;
+    for (; it < max_iter && inf_norm(g) > tol; ++it) {
+      if (!rod_.hessian_upper_band(q.data(), ab))
+        throw std::runtime_error("static solve: kinked configuration (a turning angle reached 0.95 pi)");
+      double dmax = 0.0;
+      for (int j = 0; j < n_; ++j) dmax = std::max(dmax, std::fabs(ab[static_cast<std::size_t>(KD) * n_ + j]));
+      double sigma = 0.0;
+      for (int k = 0;; ++k) {
+        shifted = ab;
+        for (int j = 0; j < n_; ++j) shifted[static_cast<std::size_t>(KD) * n_ + j] += sigma;
+        if (band_negative_count(shifted, n_, KD) == 0) break;
+        if (k > 80) throw std::runtime_error("static solve: no positive definite shift of the Hessian");
+        sigma = (sigma == 0.0) ? 1e-8 * dmax : 4.0 * sigma;
+      }
+      A.zero();
+      for (int j = 0; j < n_; ++j)
+        for (int d = 0; d <= KD && j - d >= 0; ++d) {
+          const double v = shifted[static_cast<std::size_t>(KD - d) * n_ + j];
+          A.add(j - d, j, v);
+          if (d > 0) A.add(j, j - d, v);
+        }
+      const LuStatus lu = A.factor();
+      if (!lu.ok) throw std::runtime_error(lu_failure("static solve: singular shifted Hessian", lu));
+      for (int j = 0; j < n_; ++j) dq[j] = -g[j];
+      A.solve(dq.data());
+      double slope = 0.0;
+      for (int j = 0; j < n_; ++j) slope += g[j] * dq[j];
+      const double g2 = l2(g);
+      double lam = 1.0, Et = 0.0;
+      bool ok = false;
+      for (int ls = 0; ls < 50 && !ok; ++ls, lam *= 0.5) {
+        for (int j = 0; j < n_; ++j) qt[j] = q[j] + lam * dq[j];
+        if (!total(qt, Et) || !rod_.gradient(qt.data(), gt.data())) continue;
+        ok = Et <= E0 + 1e-4 * lam * slope || (Et <= E0 + 1e-12 * std::fabs(E0) && l2(gt) < g2);
+      }
+      if (!ok) break;  // no decrease possible: at the round-off floor
+      q.swap(qt);
+      g.swap(gt);
+      E0 = Et;
+    }
+    int polish = 0;
+    const double res = static_solve(q, &polish);
+    if (iters) *iters = it + polish;
+    return res;
+  }
+
   // Required |grad E|_inf (B/L^2): static_tol plus the round-off floor of the stretching forces,
   // 64 eps EA / ell (positions are O(L), so each edge length carries an absolute error ~ eps L).
   double static_tolerance() const {
@@ -396,7 +468,13 @@ class Arch {
     int its = 0;
     try {
       try {
-        res.static_residual = static_solve(q, &its);
+        try {
+          res.static_residual = static_solve(q, &its);
+        } catch (const std::runtime_error&) {
+          // second try: the energy-descent Newton from the same guess
+          q = inverted_guess(cfg_.mu0);
+          res.static_residual = descent_solve(q, &its);
+        }
       } catch (const std::runtime_error&) {
         // fallback: continuation in the imperfection from the symmetric clamps
         const double al = rod_.angle_left(), ar = rod_.angle_right();
@@ -406,7 +484,7 @@ class Arch {
         cfg_.dalpha = 0.0;
         q = inverted_guess(cfg_.mu0);
         cfg_.dalpha = keep;
-        res.static_residual = static_solve(q, &its);
+        res.static_residual = descent_solve(q, &its);
         const int nsub = 16;
         for (int k = 1; k <= nsub; ++k) {
           const double f = static_cast<double>(k) / nsub;
