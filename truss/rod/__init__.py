@@ -21,7 +21,16 @@ from ._calibration import TIME_UNIT_MODES, Calibration, Measured, calibrate
 from ._check import check, mapping_factor
 from ._core import RodSolverError
 from ._model import LOADINGS, SCHEMES, T_STAR, WINDOWS, ArchSpec, Protocol, RodResult
-from ._run import critical_mu, equilibrium, fold_mu, inverted_branch, modes, run
+from ._run import (
+    antisymmetric_mode,
+    antisymmetric_period,
+    critical_mu,
+    equilibrium,
+    fold_mu,
+    inverted_branch,
+    modes,
+    run,
+)
 from ._section import RodStudy, study, validate_scene_section
 from ._shallow import (
     clamped_beam_frequencies,
@@ -55,6 +64,8 @@ __all__ = [
     "T_STAR",
     "WINDOWS",
     "ArchSpec",
+    "antisymmetric_mode",
+    "antisymmetric_period",
     "Protocol",
     "RodResult",
     "RodSolverError",

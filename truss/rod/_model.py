@@ -273,6 +273,13 @@ class RodResult:
         Steps, rejected steps, Newton iterations, smallest step.
     amplification_note : str
         Empty when 𝒜 is defined, else the reason it is not.
+    antisymmetric_period : float or None
+        Period (t* units) of the lowest-frequency antisymmetric mode of the inverted state at
+        μ0 (:func:`truss.rod.antisymmetric_period`): the length of the θ_osc window unless
+        ``protocol.theta_osc_window`` is given. Its mesh error is in ``errors`` (its time error
+        is zero: it is a static eigenvalue).
+    osc_window : tuple of float or None
+        The θ_osc window ``(t_p, min(t_p + window, t_snap))`` actually used (t* units).
     errors : dict or None
         Error estimates of the headline values when :func:`truss.rod.run` was asked for them
         (``accuracy=`` or ``mesh_error=True``): ``time`` and ``mesh`` (absolute estimates of
@@ -308,6 +315,8 @@ class RodResult:
     stats: dict
     amplification_note: str = ""
     errors: dict | None = None
+    antisymmetric_period: float | None = None
+    osc_window: tuple | None = None
 
     def __repr__(self) -> str:
         a, p = self.arch, self.protocol
@@ -349,6 +358,10 @@ class RodResult:
             "h0_over_alpha_L": float(self.h0 / self.arch.alpha),
             "static_residual": float(self.static_residual),
             "window": [float(w) for w in self.window],
+            "antisymmetric_period": None
+            if self.antisymmetric_period is None
+            else float(self.antisymmetric_period),
+            "osc_window": None if self.osc_window is None else [float(w) for w in self.osc_window],
             "time_unit": "t_star",
             "t_star": float(self.protocol.t_star),
             **{k: (float(v) if isinstance(v, float) else int(v)) for k, v in self.stats.items()},

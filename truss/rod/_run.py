@@ -11,7 +11,16 @@ from ._core import RodSolverError, core, make_config, translate_errors
 from ._measure import abs_max, half_peak_to_peak, ripple
 from ._model import T_STAR, ArchSpec, Protocol, RodResult
 
-__all__ = ["run", "equilibrium", "modes", "inverted_branch", "critical_mu", "fold_mu"]
+__all__ = [
+    "run",
+    "equilibrium",
+    "modes",
+    "antisymmetric_mode",
+    "antisymmetric_period",
+    "inverted_branch",
+    "critical_mu",
+    "fold_mu",
+]
 
 BRANCHES = ("inverted", "natural")
 
@@ -39,9 +48,11 @@ def equilibrium(arch: ArchSpec, mu: float, *, branch: str = "inverted") -> dict:
 
 
 #: Below this many nodes a failed static solve of the inverted state is blamed on the mesh: the
-#: discrete fold lies measurably above the fine-mesh one (alpha = 0.1: mu* = 0.2865 with 13
-#: nodes, 0.2756 with 15, about 0.26 with 21; with 11 or fewer no branch reaches mu = 0.30),
-#: and Newton from the continuum shape fails at mu = 0.3 with 21 nodes.
+#: discrete fold and bifurcation lie measurably above the fine-mesh ones (alpha = 0.1: mu* =
+#: 0.3057, mu_c = 0.3076 with 11 nodes; 0.2865, 0.2887 with 13; 0.2610, 0.2636 with 21), so a
+#: mu0 that is fine on a fine mesh can have no stable inverted state on a coarse one. (The
+#: static solve itself finds the state wherever it exists: the energy-descent Newton of the
+#: core takes over when plain Newton stalls.)
 COARSE_NODES: int = 41
 
 
@@ -64,8 +75,24 @@ def _mirror_score(vec, n_nodes):
 def modes(arch: ArchSpec, hessian_band, k: int = 6, *, t_star: float = T_STAR) -> dict:
     """Lowest ``k`` small-oscillation modes: ``K φ = ω² M φ`` with the lumped mass M = ρA ℓ I.
 
-    Returns ``omega`` (rad per L²√(ρA/B)), ``period`` (t* units), ``symmetry`` (+1 symmetric,
-    −1 antisymmetric under the left-right mirror; intermediate for δα̂ ≠ 0) and ``vectors``.
+    Parameters
+    ----------
+    arch : ArchSpec
+    hessian_band : ndarray
+        Upper band of the Hessian (scipy order), as returned by :func:`equilibrium`.
+    k : int
+        Number of modes, lowest first.
+    t_star : float
+        t* in units of L²√(ρA/B).
+
+    Returns
+    -------
+    dict
+        ``eigenvalues`` (ω², (B/(ρA L⁴)), ascending), ``omega`` (rad per L²√(ρA/B)),
+        ``period`` (t* units; ``inf`` for ω = 0), ``symmetry`` (the mirror score
+        ``<φ, Pφ>/<φ, φ>``: +1 symmetric, −1 antisymmetric under the left-right mirror P;
+        intermediate for δα̂ ≠ 0), ``antisymmetric_fraction`` (``(1 − symmetry)/2``, the share
+        of ``|φ|²`` in the antisymmetric subspace, in [0, 1]) and ``vectors`` (columns).
     """
     from scipy.linalg import eig_banded
 
@@ -78,15 +105,60 @@ def modes(arch: ArchSpec, hessian_band, k: int = 6, *, t_star: float = T_STAR) -
     sym = np.array([_mirror_score(v[:, j], arch.n_nodes) for j in range(v.shape[1])])
     with np.errstate(divide="ignore"):
         period = np.where(om > 0, 2 * np.pi / np.where(om > 0, om, 1.0) / t_star, np.inf)
-    return {"eigenvalues": w, "omega": om, "period": period, "symmetry": sym, "vectors": v}
+    return {
+        "eigenvalues": w,
+        "omega": om,
+        "period": period,
+        "symmetry": sym,
+        "antisymmetric_fraction": 0.5 * (1.0 - sym),
+        "vectors": v,
+    }
 
 
-def antisymmetric_period(arch: ArchSpec, mu0: float, t_star: float) -> float:
-    """Period (t* units) of the lowest antisymmetric mode of the inverted state at μ0."""
+#: A mode counts as antisymmetric when at least this share of its ``|φ|²`` lies in the
+#: antisymmetric subspace (mirror score ≤ 0). For δα̂ = 0 the shares are 0 or 1 to round-off
+#: (so *which* of the antisymmetric modes is the lowest must come from the frequency, never from
+#: the score: the scores of all of them are −1 ± 1e-15); for δα̂ ≠ 0 the lowest symmetric and
+#: antisymmetric modes mix near μ_c (δα̂ = 0.1, μ0 = 0.35: shares 0.68 and 0.31) and the mostly
+#: antisymmetric one of the pair is the lower.
+ANTISYMMETRIC_SHARE = 0.5
+
+
+def antisymmetric_mode(arch: ArchSpec, mu0: float, t_star: float = T_STAR) -> dict:
+    """The lowest-frequency antisymmetric mode of the inverted state at μ0.
+
+    "Antisymmetric": at least :data:`ANTISYMMETRIC_SHARE` of ``|φ|²`` in the antisymmetric
+    subspace of the left-right mirror. Among those, the lowest frequency is taken (the lowest
+    four modes are searched, then eight).
+
+    Returns
+    -------
+    dict
+        ``period`` (t* units), ``omega`` (rad per L²√(ρA/B)), ``index`` (position among the
+        modes, lowest first), ``antisymmetric_fraction`` and ``vector``.
+    """
     eq = equilibrium(arch, mu0)
-    md = modes(arch, eq["hessian_band"], k=4, t_star=t_star)
-    j = int(np.argmin(md["symmetry"]))
-    return float(md["period"][j])
+    for k in (4, 8):
+        md = modes(arch, eq["hessian_band"], k=min(k, 2 * (arch.n_nodes - 2)), t_star=t_star)
+        anti = np.nonzero(md["antisymmetric_fraction"] >= ANTISYMMETRIC_SHARE)[0]
+        if anti.size:
+            j = int(anti[np.argmin(md["omega"][anti])])
+            return {
+                "period": float(md["period"][j]),
+                "omega": float(md["omega"][j]),
+                "index": j,
+                "antisymmetric_fraction": float(md["antisymmetric_fraction"][j]),
+                "vector": md["vectors"][:, j],
+            }
+    raise RodSolverError(  # pragma: no cover - the lowest two modes always include one
+        f"no antisymmetric mode among the lowest 8 modes at mu0 = {mu0:g}"
+    )
+
+
+def antisymmetric_period(arch: ArchSpec, mu0: float, t_star: float = T_STAR) -> float:
+    """Period (t* units) of the lowest-frequency antisymmetric mode of the inverted state at μ0
+    (:func:`antisymmetric_mode`)."""
+    return antisymmetric_mode(arch, mu0, t_star)["period"]
 
 
 NO_PRECURSOR_NOTE = (
@@ -281,9 +353,8 @@ def _run_once(arch: ArchSpec, protocol: Protocol, record_every: int) -> RodResul
         raise RodSolverError("the run ended before the end of the window; increase t_max")
     t_m, th_max, th_signed = abs_max(t, r["theta"], *window)
     t_p = p.pulse_end
-    w_osc = p.theta_osc_window
-    if w_osc is None:
-        w_osc = antisymmetric_period(arch, p.mu0, ts)
+    t_anti = antisymmetric_period(arch, p.mu0, ts)
+    w_osc = t_anti if p.theta_osc_window is None else p.theta_osc_window
     w_end = min(t_p + w_osc, t_snap)
     theta_osc = half_peak_to_peak(t, r["theta"], t_p, w_end) if w_end > t_p else 0.0
     amplification, note = None, ""
@@ -332,6 +403,8 @@ def _run_once(arch: ArchSpec, protocol: Protocol, record_every: int) -> RodResul
         protocol=p,
         stats=stats,
         amplification_note=note,
+        antisymmetric_period=float(t_anti),
+        osc_window=(float(t_p), float(w_end)),
     )
 
 
