@@ -159,10 +159,9 @@ def period(arch, mu0: float, t_star: float) -> float:
     """``T_A``: period (t*) of the lowest antisymmetric mode of the perfect arch at ``mu0``."""
     from .. import rod
 
-    perfect = dataclasses.replace(arch, dalpha=0.0)
-    eq = rod.equilibrium(perfect, mu0)
-    md = rod.modes(perfect, eq["hessian_band"], k=4, t_star=t_star)
-    return float(md["period"][int(np.argmin(md["symmetry"]))])
+    # the lowest-frequency antisymmetric mode (an argmin over the mirror scores picks any of
+    # the antisymmetric modes: their scores all tie at -1 to round-off)
+    return rod.antisymmetric_period(dataclasses.replace(arch, dalpha=0.0), mu0, t_star)
 
 
 #: Body force (B/L³) of the calibration pulse of :func:`pulse_response`.
