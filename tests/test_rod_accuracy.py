@@ -17,7 +17,7 @@ PULSED = dict(rate=0.5, force=2.0, force_duration=0.5, t_hold=0.8, window="snap"
 
 @pytest.fixture(scope="module")
 def controlled():
-    return run(ArchSpec(n_nodes=61, dalpha=0.01), Protocol(**PULSED), accuracy=0.01)
+    return run(ArchSpec(n_nodes=81, dalpha=0.01), Protocol(**PULSED), accuracy=0.01)
 
 
 SUDDEN = dict(rate=0.1, window="snap")  # sudden start: high modes, a ripple on θ
@@ -30,7 +30,7 @@ def test_time_error_estimate_bounds_the_actual_error(case, controlled):
         r = controlled
     else:
         kw = SUDDEN if case == "sudden" else RAMPED
-        r = run(ArchSpec(n_nodes=61, dalpha=0.01), Protocol(**kw), accuracy=0.01)
+        r = run(ArchSpec(n_nodes=81, dalpha=0.01), Protocol(**kw), accuracy=0.01)
     e = r.errors
     assert e["met"] is True and e["accuracy"] == 0.01
     assert e["time"]["theta_max"] <= 0.01 * r.theta_max

@@ -101,7 +101,7 @@ def register(subparsers) -> None:
 
 
 def _main(args) -> int:
-    from ..rod import ArchSpec, Protocol, RodSolverError, run
+    from ..rod import ArchSpec, Protocol, RodSolverError, RodWarning, run
 
     arch = ArchSpec(
         alpha=args.alpha, dalpha=args.dalpha, n_nodes=args.nodes, extensibility=args.extensibility
@@ -120,10 +120,17 @@ def _main(args) -> int:
         dt=args.dt,
         window=args.window,
     )
+    import sys
+    import warnings
+
     try:
-        res = run(arch, proto, accuracy=args.accuracy, mesh_error=args.mesh_error)
+        with warnings.catch_warnings():  # printed below, one line each
+            warnings.simplefilter("ignore", RodWarning)
+            res = run(arch, proto, accuracy=args.accuracy, mesh_error=args.mesh_error)
     except RodSolverError as exc:
         raise UserError(str(exc)) from None
+    for w in res.warnings:
+        print(f"warning: {w}", file=sys.stderr)
     s = res.summary()
     if args.json:
         print_json(s)
@@ -133,13 +140,17 @@ def _main(args) -> int:
         f"|dmu/dt| = {proto.rate:g} per t*, {proto.loading} loading"
     )
     err = (s.get("errors") or {}).get("total", {})
-    for k in ("theta_max", "theta_osc", "amplification", "growth", "mu_snap", "t_snap"):
+    low = (s.get("errors") or {}).get("total_is_lower_bound", {})
+    units = {"theta_max": "rad", "theta_osc": "rad", "t_snap": "t*", "antisymmetric_period": "t*"}
+    keys = ("theta_max", "theta_osc", "amplification", "growth", "mu_snap", "t_snap")
+    for k in (*keys, "antisymmetric_period"):
         v = s[k]
         e = err.get(k)
-        tail = "" if e is None else f" ± {e:.2g}"
+        u = f" {units[k]}" if k in units else ""
+        tail = "" if e is None else f" ± {e:.2g}{u}" + (" (lower bound)" if low.get(k) else "")
         if k == "amplification" and v is None:
             tail = f" ({s['amplification_note']})"
-        print(f"  {k:14s} {'-' if v is None else format(v, '.6g')}{tail}")
+        print(f"  {k:20s} {'-' if v is None else format(v, '.6g') + u}{tail}")
     if "errors" in s:
         e = s["errors"]
         met = {True: "met", False: "NOT met", None: "-"}[e["met"]]
@@ -147,4 +158,6 @@ def _main(args) -> int:
             f"  errors: time-step + mesh estimates; dt = {e['dt']:.3g} t*, requested accuracy "
             f"{e['accuracy'] if e['accuracy'] is not None else '-'} ({met})"
         )
+        for part, why in e["unknown"].items():
+            print(f"  {part}: {why}")
     return 0

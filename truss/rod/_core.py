@@ -11,11 +11,15 @@ import contextlib
 
 from ..validation import ParameterError
 
-__all__ = ["RodSolverError", "core", "translate_errors", "make_config"]
+__all__ = ["RodSolverError", "RodWarning", "core", "translate_errors", "make_config"]
 
 
 class RodSolverError(RuntimeError):
     """The rod solver failed (Newton did not converge even after step halving, ...)."""
+
+
+class RodWarning(UserWarning):
+    """A rod result outside its validated range (a coarse mesh, a snap past μ = 0, ...)."""
 
 
 def core():

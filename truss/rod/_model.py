@@ -38,13 +38,27 @@ from ..validation import (
 )
 from ._shallow import shallow_fold
 
-__all__ = ["ArchSpec", "Protocol", "RodResult", "LOADINGS", "SCHEMES", "WINDOWS", "T_STAR"]
+__all__ = [
+    "ArchSpec",
+    "Protocol",
+    "RodResult",
+    "LOADINGS",
+    "SCHEMES",
+    "WINDOWS",
+    "T_STAR",
+    "DT_MIN",
+]
 
 #: The paper's t* in units of L²√(ρA/B) (:data:`truss.constants.T_STAR`).
 T_STAR = _T_STAR
 LOADINGS = ("symmetric", "one-end")
 SCHEMES = ("newmark", "implicit-euler")
 WINDOWS = ("to-snap", "snap", "through-snap")
+#: Smallest time step (t* units). Newmark's acceleration a = 4 (q − q_pred)/Δt² carries a
+#: round-off of ~4 ε_mach |q| / Δt², which grows past the truncation error below ~1e-6 t*
+#: (measured on 21 nodes: θ after 0.02 t* agrees with Δt = 1e-6 to 1e-10 rad at Δt = 1e-5 but
+#: moves by 5e-8 rad at Δt = 1e-7); far below it the Newton matrix overflows (Δt = 1e-320).
+DT_MIN = 1e-6
 
 
 @dataclass(frozen=True)
@@ -151,7 +165,8 @@ class Protocol:
     scheme : {"newmark", "implicit-euler"}
         Newmark-β with β = 1/4, γ = 1/2 (energy-conserving) or implicit Euler (dissipative).
     dt : float
-        Nominal time step (t* units); halved on Newton failure and grown back.
+        Nominal time step (t* units), in [1e-6, 1] (:data:`DT_MIN`); halved on Newton failure
+        and grown back.
     window : {"to-snap", "snap", "through-snap"}
         Window of θ_max: [t_p, t_snap], [t_p, t_h] or [t_p, t_snap + t_after], t_p the end of
         the force pulse (0 without one: the forced push is excluded); t_snap is the first
@@ -213,7 +228,7 @@ class Protocol:
         s(self, "force_duration", as_nonnegative("force_duration", self.force_duration))
         s(self, "damping", as_nonnegative("damping", self.damping))
         s(self, "scheme", as_choice("scheme", self.scheme, SCHEMES))
-        s(self, "dt", as_in_range("dt", self.dt, 0.0, 1.0, lo_open=True))
+        s(self, "dt", as_in_range("dt (t* units)", self.dt, DT_MIN, 1.0))
         s(self, "window", as_choice("window", self.window, WINDOWS))
         s(self, "t_after", as_nonnegative("t_after", self.t_after))
         if self.theta_osc_window is not None:
@@ -280,11 +295,20 @@ class RodResult:
         is zero: it is a static eigenvalue).
     osc_window : tuple of float or None
         The θ_osc window ``(t_p, min(t_p + window, t_snap))`` actually used (t* units).
+    warnings : tuple of str
+        Why the result should not be trusted as it stands: a mesh below the validated minimum
+        (:data:`truss.rod.VALIDATED_MIN_NODES` nodes), a snap past μ = 0. Also issued as
+        :class:`truss.rod.RodWarning`.
     errors : dict or None
         Error estimates of the headline values when :func:`truss.rod.run` was asked for them
-        (``accuracy=`` or ``mesh_error=True``): ``time`` and ``mesh`` (absolute estimates of
-        θ_max, θ_osc, 𝒜, G, μ_snap), ``total`` (their sum), ``dt`` (the step used, t*),
-        ``accuracy`` (the requested relative accuracy on θ_max), ``met`` and ``method``.
+        (``accuracy=`` or ``mesh_error=True``), absolute, in the units of the values:
+        ``time`` and ``mesh`` (per value, or None if that part was not estimated), ``total``
+        (per value: the sum of every estimated part; None only where the value itself is
+        undefined), ``total_is_lower_bound`` (per value: True where a part is missing, so that
+        ``total`` is only a lower bound), ``unknown`` (part, or ``"time:<value>"``, → why it is
+        not estimated), ``dt`` (the step used, t*), ``accuracy`` (the requested relative
+        accuracy on θ_max), ``met``, ``axial_period``, ``axial_waves_resolved``,
+        ``validated_min_nodes`` and ``method``. See :func:`truss.rod.run`.
     """
 
     t: np.ndarray
@@ -317,6 +341,7 @@ class RodResult:
     errors: dict | None = None
     antisymmetric_period: float | None = None
     osc_window: tuple | None = None
+    warnings: tuple = ()
 
     def __repr__(self) -> str:
         a, p = self.arch, self.protocol
@@ -328,7 +353,18 @@ class RodResult:
         err = ""
         if self.errors is not None:
             e = self.errors["total"]["theta_max"]
-            err = f" ± {e:.2g} (time + mesh estimate)"
+            low = self.errors["total_is_lower_bound"]["theta_max"]
+            err = f" ± {e:.2g} " + (
+                "(lower bound: "
+                + ", ".join(
+                    u
+                    for u in sorted(self.errors["unknown"])
+                    if u in ("time", "mesh") or u == "time:theta_max"
+                )
+                + " error not estimated)"
+                if low
+                else "(time + mesh estimate)"
+            )
         lines = [
             f"RodResult(alpha={a.alpha:g} rad, dalpha={a.dalpha:g}, n_nodes={a.n_nodes}, "
             f"rate={p.rate:g} per t*, loading={p.loading!r}, window={p.window!r})",
@@ -341,6 +377,7 @@ class RodResult:
             f"  window        [{self.window[0]:.4g}, {self.window[1]:.4g}] t*; "
             f"{len(self.t)} samples, {self.stats['steps']} steps, dt = {p.dt:g} t*",
         ]
+        lines += [f"  warning: {w}" for w in self.warnings]
         return "\n".join(lines)
 
     def summary(self) -> dict:
@@ -365,5 +402,6 @@ class RodResult:
             "time_unit": "t_star",
             "t_star": float(self.protocol.t_star),
             **{k: (float(v) if isinstance(v, float) else int(v)) for k, v in self.stats.items()},
+            "warnings": list(self.warnings),
             **({} if self.errors is None else {"errors": self.errors}),
         }

@@ -7,9 +7,9 @@ import math
 import numpy as np
 
 from ..validation import ParameterError, as_choice, as_in_range, as_int_in_range
-from ._core import RodSolverError, core, make_config, translate_errors
+from ._core import RodSolverError, RodWarning, core, make_config, translate_errors
 from ._measure import abs_max, half_peak_to_peak, ripple
-from ._model import T_STAR, ArchSpec, Protocol, RodResult
+from ._model import DT_MIN, T_STAR, ArchSpec, Protocol, RodResult
 
 __all__ = [
     "run",
@@ -20,6 +20,9 @@ __all__ = [
     "inverted_branch",
     "critical_mu",
     "fold_mu",
+    "axial_period",
+    "result_warnings",
+    "VALIDATED_MIN_NODES",
 ]
 
 BRANCHES = ("inverted", "natural")
@@ -167,6 +170,16 @@ NO_PRECURSOR_NOTE = (
 )
 ROUNDOFF_NOTE = "not defined: theta_osc < 1e-12 rad (round-off level)"
 
+#: Smallest mesh whose results and error estimates are validated: from here up the estimates
+#: bound the actual errors against runs refined in the nodes and the step after a sudden, a
+#: pulsed and a ramped start, δα̂ from 0.001 to 0.1 (tests/test_rod_errors.py). Measured below
+#: it: at 61 nodes the mesh estimate (from 31) is 1.6 times low for a θ_max set by the
+#: sudden start's high modes (δα̂ = 0.001, pulse, 0.1 per t*: θ_max = 1.190, 1.150, 1.200,
+#: 1.226, 1.227, 1.234e-3 rad with 31, 41, 61, 81, 121, 161 nodes, not monotone below 81);
+#: with 11 nodes θ_max is 41 % below the 21-node value. Below it: a :class:`RodWarning`,
+#: and ``errors["met"]`` is False.
+VALIDATED_MIN_NODES = 81
+
 
 def run(
     arch: ArchSpec,
@@ -180,7 +193,10 @@ def run(
 
     The whole time loop runs in C++ with the GIL released. Raises :class:`ParameterError` for
     bad input (also caught in C++) and :class:`RodSolverError` if the solver fails or the arch
-    does not snap before ``protocol.t_max``.
+    does not snap before ``protocol.t_max``. Issues a :class:`RodWarning` (also listed in
+    ``result.warnings``) for a mesh below :data:`VALIDATED_MIN_NODES` nodes and for a snap past
+    μ = 0 (the ends went through the flat state before the arch snapped: the unloading is too
+    fast for a snap under compression).
 
     Parameters
     ----------
@@ -188,17 +204,14 @@ def run(
     record_every : int
         Record every n-th step.
     accuracy : float, optional
-        Requested relative accuracy of θ_max in time (e.g. 0.01): step doubling from
-        ``protocol.dt`` (runs at Δt and Δt/2, Richardson estimate ``|θ(Δt) − θ(Δt/2)|/3`` of
-        the error of the Δt/2 run, Newmark being second order, plus the high-frequency ripple
-        of θ around t_max, which is not second order), halving Δt until the estimate is at
-        most ``accuracy · θ_max`` (at most 4 halvings; ``errors["met"]`` says whether it was
-        met). The finer run is returned. None: one run at ``protocol.dt``, no estimate.
-        After a sudden start the ripple sets a floor of about 0.3-0.5 % on θ_max (a smooth
-        start, ``t_ramp > 0``, removes it).
+        Requested relative accuracy of θ_max in time, in (0, 0.5]: step doubling from
+        ``protocol.dt`` (runs at Δt, Δt/2, ...), halving Δt until the time estimate of θ_max is
+        at most ``accuracy · θ_max`` (at most :data:`MAX_HALVINGS` halvings, and not below
+        :data:`DT_MIN`). The finest run is returned. None: no time estimate.
     mesh_error : bool
         Also estimate the mesh error by Richardson in the nodes: a second run on the mesh of
-        half as many edges, error of the fine one ``|v_N − v_coarse|/3`` (second order in ℓ).
+        half as many edges, error of the fine one ``|v_N − v_coarse| / (r² − 1)``, r ≈ 2 the
+        ratio of the edge lengths (second order in ℓ). Needs ``n_nodes`` ≥ 41.
 
     Returns
     -------
@@ -208,18 +221,33 @@ def run(
 
     Notes
     -----
-    A sudden start excites the strip's axial waves, of period ``2 √extensibility``
-    L²√(ρA/B) (``errors["axial_period"]``, t* units; 0.0059 t* for extensibility 1e-7). While
-    Δt does not resolve them (``errors["axial_waves_resolved"]``: Δt ≤ period/8) the time
-    error of μ_snap and t_snap is not in its asymptotic regime and its estimate can be low
-    (measured: 3e-4 in μ_snap at Δt = 0.0025 t*, 0.5 per t*, against an estimate of 1e-5);
-    θ_max, a property of the bending motion, is not affected (1.4e-7 against 1.1e-6).
+    Time estimates (``errors["time"]``):
+
+    * θ_max, θ_osc, 𝒜, G: Richardson ``|v(Δt) − v(Δt/2)| / 3`` of the Δt/2 run (Newmark is
+      second order) plus the high-frequency ripple of θ around t_max (:func:`ripple`; a sudden
+      start or a pulse excites high modes whose aliasing is not second order: a floor of about
+      0.3-0.5 % on θ_max after a sudden start, removed by a smooth start ``t_ramp > 0``).
+    * μ_snap and t_snap: ``max |v_k − v_{k+1}|`` over the last two halvings, no division by
+      3: the snap time converges erratically, not at second order (measured after a sudden
+      start: 1.7-3 times above the Richardson estimate). A sudden start or a pulse excites the
+      strip's axial waves, of period ``2 √extensibility`` L²√(ρA/B) (``errors["axial_period"]``,
+      t* units; 0.0059 t* for extensibility 1e-7); while the final Δt does not resolve them
+      (``errors["axial_waves_resolved"]``: Δt ≤ period/8) μ_snap and t_snap sit on a plateau
+      that step doubling cannot see (measured: 3e-4 in μ_snap at Δt = 0.0025 t*, 0.5 per t*,
+      against a difference of 3e-5 between Δt = 0.005 and 0.0025): their time error is then
+      None, reason in ``errors["unknown"]``. Start from ``dt`` ≤ period/4 or ramp the start to
+      get it.
+    * antisymmetric_period: 0 (a static eigenvalue).
+
+    ``errors["total"]`` sums every part that was estimated; where one is missing (not asked
+    for, or unknown) ``errors["total_is_lower_bound"]`` is True and ``errors["unknown"]`` says
+    why. ``errors["met"]``: the time estimate of θ_max is within ``accuracy`` and the mesh has
+    at least :data:`VALIDATED_MIN_NODES` nodes (the mesh error itself is not controlled: it is
+    in ``total`` when ``mesh_error=True``).
     """
     if not isinstance(arch, ArchSpec) or not isinstance(protocol, Protocol):
         raise ParameterError("run(arch, protocol) needs an ArchSpec and a Protocol")
     record_every = as_int_in_range("record_every", record_every, 1, 10**9)
-    if accuracy is None and not mesh_error:
-        return _run_once(arch, protocol, record_every)
     if accuracy is not None:
         accuracy = as_in_range("accuracy", accuracy, 0.0, 0.5, lo_open=True)
     if mesh_error and arch.n_nodes < MESH_ERROR_MIN_NODES:
@@ -227,11 +255,55 @@ def run(
             f"mesh_error needs n_nodes >= {MESH_ERROR_MIN_NODES} (got {arch.n_nodes}): the "
             "coarse mesh of the estimate, (n_nodes + 1)/2 nodes, must hold the inverted state"
         )
-    return _with_errors(arch, protocol, record_every, accuracy, bool(mesh_error))
+    if accuracy is None and not mesh_error:
+        res = _run_once(arch, protocol, record_every)
+    else:
+        res = _with_errors(arch, protocol, record_every, accuracy, bool(mesh_error))
+    return _with_warnings(res)
+
+
+def result_warnings(res: RodResult) -> list[str]:
+    """The reasons not to trust ``res`` as it stands (see :func:`run`)."""
+    out = []
+    n = res.arch.n_nodes
+    if n < VALIDATED_MIN_NODES:
+        out.append(
+            f"n_nodes = {n} is below the validated minimum of {VALIDATED_MIN_NODES} nodes: the "
+            "mesh error can be tens of per cent (theta_max with 11 nodes is 41 % below the "
+            "21-node value at dalpha = 0.01) and is either not estimated (n_nodes < "
+            f"{MESH_ERROR_MIN_NODES}) or not validated; use n_nodes >= {VALIDATED_MIN_NODES}"
+        )
+    if res.mu_snap is not None and res.mu_snap < 0:
+        out.append(
+            f"the arch snapped at mu = {res.mu_snap:.4g} < 0, after its ends passed the flat "
+            f"state: at |dmu/dt| = {res.protocol.rate:g} per t* the unloading outruns the snap "
+            "(the paper's snap happens under compression, 0 < mu_snap < mu*); lower the rate"
+        )
+    return out
+
+
+def _with_warnings(res: RodResult) -> RodResult:
+    import dataclasses
+    import warnings
+
+    msgs = result_warnings(res)
+    for m in msgs:
+        warnings.warn(m, RodWarning, stacklevel=3)
+    return dataclasses.replace(res, warnings=tuple(msgs)) if msgs else res
 
 
 #: Values whose error estimates are reported.
-ESTIMATED = ("theta_max", "theta_osc", "amplification", "growth", "mu_snap")
+ESTIMATED = (
+    "theta_max",
+    "theta_osc",
+    "amplification",
+    "growth",
+    "mu_snap",
+    "t_snap",
+    "antisymmetric_period",
+)
+#: Values set by the snap instant, whose time error converges erratically (see :func:`run`).
+SNAP_VALUES = ("mu_snap", "t_snap")
 #: Largest number of step halvings of :func:`run`'s accuracy control.
 MAX_HALVINGS = 4
 #: Half-width (t*) of the window around t_max in which the high-frequency ripple is measured.
@@ -253,75 +325,222 @@ def _richardson(coarse: dict, fine: dict) -> dict:
 
 
 def _add_ripple(err: dict, r: RodResult) -> dict:
-    """Add the unresolved high-frequency ripple around t_max (:func:`ripple`) to the step-doubling
-    estimates of θ_max, θ_osc, 𝒜 and G: a sudden start or pulse excites high modes whose
-    aliasing is not second order in Δt (measured: θ_max moves by ±0.3 % between Δt = 0.005 and
-    0.0003 t* after a sudden start, smoothly at second order after a ramp)."""
+    """Add twice the unresolved high-frequency ripple (:func:`ripple`) to the step-doubling
+    estimates: around t_max to θ_max, around the extremes of the θ_osc window to θ_osc. A
+    sudden start or pulse excites high modes whose aliasing is not second order in Δt
+    (measured: θ_max moves by ±0.3 % between Δt = 0.005 and 0.0003 t* after a sudden start,
+    smoothly at second order after a ramp). The ripple's phase at the extreme is not converged
+    in Δt, so the run and the exact solution can sit on opposite sides of it: twice its
+    amplitude (once was measured 1.2 times low at 81 nodes)."""
     rip = ripple(r.t, r.theta, r.t_theta_max, RIPPLE_HALF_WIDTH)
+    # θ_osc: the ripple around its own extremes, within the θ_osc window
+    sel = np.nonzero((r.t >= r.osc_window[0]) & (r.t <= r.osc_window[1]))[0]
+    rip_osc = 0.0
+    if sel.size:
+        for i in (sel[np.argmax(r.theta[sel])], sel[np.argmin(r.theta[sel])]):
+            rip_osc = max(rip_osc, ripple(r.t, r.theta, r.t[i], RIPPLE_HALF_WIDTH))
     out = dict(err)
     out["ripple_theta"] = rip
-    for k, scale in (
-        ("theta_max", 1.0),
-        ("theta_osc", 1.0),
-        ("growth", None if r.growth is None else r.growth / r.theta_max),
-        ("amplification", None if r.amplification is None else r.amplification / r.theta_max),
-    ):
-        if out.get(k) is not None and scale is not None:
-            out[k] = out[k] + rip * scale
+    out["ripple_theta_osc"] = rip_osc
+    if out.get("theta_max") is not None:
+        out["theta_max"] += 2.0 * rip
+    if out.get("theta_osc") is not None:
+        out["theta_osc"] += 2.0 * rip_osc
+    return out  # 𝒜 and G follow from θ_max and θ_osc in _propagate
+
+
+def axial_period(arch: ArchSpec, t_star: float) -> float:
+    """Period (t* units) of the lowest axial mode of the clamped strip: 2 L/c, c = √(EA/ρA),
+    i.e. ``2 √extensibility`` L²√(ρA/B)."""
+    return 2.0 * math.sqrt(arch.extensibility) / t_star
+
+
+def _excites_axial_waves(p: Protocol) -> bool:
+    """A sudden start of the end speed (no ramp) or a force pulse: both jump the axial load."""
+    return p.t_ramp == 0.0 or p.pulse_end > 0.0
+
+
+def _window_slope(r: RodResult) -> float:
+    """|dθ/dt| (rad per t*) at the end of the θ_osc window: how fast θ_osc moves with it."""
+    t_end = r.osc_window[1]
+    sel = np.nonzero(np.abs(r.t - t_end) <= 0.02)[0]
+    if sel.size < 2:
+        return 0.0
+    return float(np.max(np.abs(np.diff(r.theta[sel]) / np.diff(r.t[sel]))))
+
+
+def _window_source(r: RodResult) -> str | None:
+    """Which value sets the end of the θ_osc window: the snap, T_A, or neither (given)."""
+    t_p, t_end = r.osc_window
+    if t_end >= r.t_snap - 1e-12:
+        return "t_snap"
+    return "antisymmetric_period" if r.protocol.theta_osc_window is None else None
+
+
+def _propagate(err: dict, r: RodResult, window_err: dict) -> dict:
+    """Complete one part's estimates from its θ_max, θ_osc and window-end errors: θ_osc gains
+    |dθ/dt| × the error of its window end (T_A or t_snap, whichever ends the window: a
+    Richardson difference of θ_osc misses it when the end switches between them), 𝒜 =
+    θ_max/θ_osc and G = θ_max/δα are propagated to first order."""
+    out = dict(err)
+    src = _window_source(r)
+    if out.get("theta_osc") is not None and src is not None and window_err.get(src) is not None:
+        # half the peak-to-peak moves by half of what the extreme at the window's end moves
+        out["theta_osc"] += 0.5 * _window_slope(r) * window_err[src]
+    if r.amplification is not None and None not in (out.get("theta_max"), out.get("theta_osc")):
+        out["amplification"] = r.amplification * (
+            out["theta_max"] / r.theta_max + out["theta_osc"] / r.theta_osc
+        )
+    if r.growth is not None and out.get("theta_max") is not None:
+        out["growth"] = out["theta_max"] / abs(r.arch.delta_alpha)
     return out
+
+
+def _time_estimate(history: list, unknown: dict) -> dict:
+    """Time errors of the last run of the step-halving sequence ``history`` (see :func:`run`)."""
+    coarse, fine = history[-2], history[-1]
+    err = _add_ripple(_richardson(_values(coarse), _values(fine)), fine)
+    p = fine.protocol
+    resolved = p.dt <= axial_period(fine.arch, p.t_star) / 8
+    spread = {}
+    for k in SNAP_VALUES:
+        pairs = list(zip(history[:-1], history[1:], strict=True))[-2:]
+        spread[k] = float(max(abs(getattr(a, k) - getattr(b, k)) for a, b in pairs))
+        err[k] = spread[k]
+        if _excites_axial_waves(p) and not resolved:
+            err[k] = None
+            unknown[f"time:{k}"] = (
+                f"not estimated: dt = {p.dt:.3g} t* does not resolve the axial waves a sudden "
+                f"start or a pulse excites (period {axial_period(fine.arch, p.t_star):.3g} t*; "
+                "needs dt <= period/8), so step doubling cannot see the snap's time error; start "
+                "from dt <= period/4 or ramp the start (t_ramp > 0)"
+            )
+    err["antisymmetric_period"] = 0.0  # a static eigenvalue: no time error
+    # the window end's time error: the spread of t_snap even where it is not a bound
+    return _propagate(err, fine, {"t_snap": spread["t_snap"], "antisymmetric_period": 0.0})
+
+
+def _time_part(arch, protocol, record_every, accuracy, unknown):
+    """Step halving from ``protocol.dt``: (finest run, time estimate or None, met)."""
+    import dataclasses
+
+    p = protocol
+    history = [_run_once(arch, p, record_every)]
+    if accuracy is None:
+        unknown["time"] = "not estimated: pass accuracy= (step doubling in dt)"
+        return history[0], None, None
+    err, met = None, False
+    for _ in range(MAX_HALVINGS):
+        if p.dt / 2 < DT_MIN:
+            break
+        p = dataclasses.replace(p, dt=p.dt / 2)
+        history.append(_run_once(arch, p, record_every))
+        err = _time_estimate(history, unknown)
+        met = err["theta_max"] <= accuracy * history[-1].theta_max
+        if met:
+            break
+    if err is None:
+        unknown["time"] = f"not estimated: dt/2 is below the smallest step {DT_MIN:g} t*"
+        return history[-1], None, False
+    # a later halving clears what an earlier one could not estimate
+    for k in SNAP_VALUES:
+        if err[k] is not None:
+            unknown.pop(f"time:{k}", None)
+    return history[-1], err, met
+
+
+def _coarse_nodes(n: int) -> int:
+    """Nodes of the coarse mesh of the mesh-error estimate: half as many edges, rounded to an
+    even number of edges (an odd number of nodes, the middle node at the midpoint)."""
+    edges = (n - 1) // 2
+    edges -= edges % 2
+    return edges + 1
+
+
+#: Safety factor on the two-mesh Richardson estimate (Roache's grid convergence index: 3 for a
+#: two-mesh study of unverified order). Measured: Richardson alone is 10-25 % low at 41 nodes
+#: (its 21-node partner is not yet in the asymptotic range) and 3 times low for a θ_max set by
+#: the high-mode spike of a sudden start (δα̂ = 0.001, pulse, 61 nodes: the 31-node mesh lacks
+#: the spike). The antisymmetric period, whose second order is verified down to 61 nodes
+#: (tests/test_rod_modes.py), takes Roache's 1.25.
+MESH_SAFETY = {"antisymmetric_period": 1.25}
+MESH_SAFETY_DEFAULT = 3.0
+
+
+def _mesh_part(arch, protocol, record_every, res):
+    """Richardson in the nodes from a run on the mesh of half as many edges, times the safety
+    factor :data:`MESH_SAFETY`."""
+    import dataclasses
+
+    n_c = _coarse_nodes(arch.n_nodes)
+    r_c = _run_once(dataclasses.replace(arch, n_nodes=n_c), protocol, record_every)
+    # Richardson in ell = 1/(n - 1): fine/coarse ratio (n_c - 1)/(n - 1) ≈ 1/2
+    ratio = (arch.n_nodes - 1) / (n_c - 1)
+    err = {
+        k: (
+            None
+            if v is None
+            else MESH_SAFETY.get(k, MESH_SAFETY_DEFAULT) * v * 3.0 / (ratio**2 - 1.0)
+        )
+        for k, v in _richardson(_values(r_c), _values(res)).items()
+    }
+    return _propagate(err, res, err)
+
+
+def _total(res: RodResult, parts: dict) -> tuple[dict, dict]:
+    """Per value: the sum of the estimated parts (None if the value is undefined), and whether
+    a part is missing (the sum is then a lower bound)."""
+    total, lower = {}, {}
+    for k in ESTIMATED:
+        if getattr(res, k) is None:
+            total[k], lower[k] = None, False
+            continue
+        known = [e[k] for e in parts.values() if e is not None and e.get(k) is not None]
+        total[k] = float(sum(known))
+        lower[k] = len(known) < len(parts)
+    return total, lower
 
 
 def _with_errors(arch, protocol, record_every, accuracy, mesh_error) -> RodResult:
     import dataclasses
 
-    p = protocol
-    coarse = _run_once(arch, p, record_every)
-    time_err = None
-    met = None
-    if accuracy is not None:
-        for _ in range(MAX_HALVINGS):
-            p = dataclasses.replace(p, dt=p.dt / 2)
-            fine = _run_once(arch, p, record_every)
-            time_err = _add_ripple(_richardson(_values(coarse), _values(fine)), fine)
-            coarse = fine
-            met = time_err["theta_max"] <= accuracy * fine.theta_max
-            if met:
-                break
-    res = coarse
+    unknown: dict = {}
+    res, time_err, met = _time_part(arch, protocol, record_every, accuracy, unknown)
+    p = res.protocol
     mesh_err = None
     if mesh_error:
-        n_c = (arch.n_nodes + 1) // 2
-        n_c += 1 - n_c % 2  # odd
-        a_c = dataclasses.replace(arch, n_nodes=n_c)
-        r_c = _run_once(a_c, p, record_every)
-        # Richardson in ell = 1/(n - 1): fine/coarse ratio (n_c - 1)/(n - 1) ≈ 1/2
-        ratio = (arch.n_nodes - 1) / (n_c - 1)
-        mesh_err = {
-            k: (None if v is None else v * 3.0 / (ratio**2 - 1.0))
-            for k, v in _richardson(_values(r_c), _values(res)).items()
-        }
-    total = {}
-    for k in ESTIMATED:
-        parts = [e[k] for e in (time_err, mesh_err) if e is not None]
-        total[k] = None if any(v is None for v in parts) else float(sum(parts))
-    # lowest axial mode of the clamped strip: period 2 L / c, c = sqrt(EA/rhoA) (core units)
-    axial = 2.0 * math.sqrt(arch.extensibility) / p.t_star
+        mesh_err = _mesh_part(arch, p, record_every, res)
+    else:
+        unknown["mesh"] = (
+            "not estimated: pass mesh_error=True (Richardson in the nodes, n_nodes >= "
+            f"{MESH_ERROR_MIN_NODES})"
+        )
+    total, lower = _total(res, {"time": time_err, "mesh": mesh_err})
+    if met is not None and arch.n_nodes < VALIDATED_MIN_NODES:
+        met = False  # the time estimate is met, but the mesh is outside the validated range
+    axial = axial_period(arch, p.t_star)
     errors = {
         "axial_period": axial,
         "axial_waves_resolved": p.dt <= axial / 8,
         "time": time_err,
         "mesh": mesh_err,
         "total": total,
+        "total_is_lower_bound": lower,
+        "unknown": unknown,
         "dt": p.dt,
         "accuracy": accuracy,
         "met": met,
-        "method": "step doubling in dt (Newmark, order 2; Richardson |v(dt) - v(dt/2)|/3) "
-        "and Richardson in the nodes (order 2 in ell) on a mesh of half as many edges",
+        "validated_min_nodes": VALIDATED_MIN_NODES,
+        "method": "step doubling in dt (Newmark, order 2; Richardson |v(dt) - v(dt/2)|/3 plus "
+        "the ripple of theta for the bending values, max |v(dt) - v(dt/2)| over the last two "
+        "halvings for mu_snap and t_snap) and Richardson in the nodes (order 2 in ell) on a "
+        "mesh of half as many edges",
     }
     return dataclasses.replace(res, errors=errors)
 
 
 def _run_once(arch: ArchSpec, protocol: Protocol, record_every: int) -> RodResult:
+    """One run of the core at ``protocol.dt``, measured (no error estimate, no warnings)."""
     p = protocol
     ts = p.t_star
     t_max = p.t_max
@@ -333,41 +552,16 @@ def _run_once(arch: ArchSpec, protocol: Protocol, record_every: int) -> RodResul
     )
     with translate_errors():
         r = core().run_arch(cfg)
-    t = r["t"] / ts
+    for name in ("theta", "h", "e_kin", "e_bend", "e_stretch"):
+        if not np.all(np.isfinite(r[name])):  # pragma: no cover - guarded in C++
+            raise RodSolverError(f"non-finite {name} in the rod solution")
     if not r["snapped"]:
         raise RodSolverError(
             f"the arch did not snap through before t = {t_max:g} t* (mu = {r['mu'][-1]:.4g}); "
             "increase t_max"
         )
-    t_snap = r["t_snap"] / ts
-    mu_snap = float(np.interp(t_snap, t, r["mu"]))
-    t0w = min(p.pulse_end, t_snap)  # the forced push itself is not part of the window
-    window = (t0w, t_snap + t_after)
-    if p.window == "snap":
-        h = r["h"]
-        after = np.nonzero((t[1:-1] > t_snap) & (h[1:-1] >= h[:-2]) & (h[1:-1] >= h[2:]))[0]
-        if after.size == 0:
-            raise RodSolverError("no maximum of h after the snap within t_after; increase t_after")
-        window = (t0w, float(t[after[0] + 1]))
-    if t[-1] < window[1] - 1e-9:
-        raise RodSolverError("the run ended before the end of the window; increase t_max")
-    t_m, th_max, th_signed = abs_max(t, r["theta"], *window)
-    t_p = p.pulse_end
-    t_anti = antisymmetric_period(arch, p.mu0, ts)
-    w_osc = t_anti if p.theta_osc_window is None else p.theta_osc_window
-    w_end = min(t_p + w_osc, t_snap)
-    theta_osc = half_peak_to_peak(t, r["theta"], t_p, w_end) if w_end > t_p else 0.0
-    amplification, note = None, ""
-    if t_p == 0.0:
-        note = NO_PRECURSOR_NOTE
-    elif theta_osc > 1e-12:
-        amplification = th_max / theta_osc
-    else:
-        note = ROUNDOFF_NOTE
-    growth = th_max / arch.delta_alpha if arch.dalpha != 0.0 else None
-    for name in ("theta", "h", "e_kin", "e_bend", "e_stretch"):
-        if not np.all(np.isfinite(r[name])):  # pragma: no cover - guarded in C++
-            raise RodSolverError(f"non-finite {name} in the rod solution")
+    t = r["t"] / ts
+    m = _measure(arch, p, t, r, t_after)
     stats = {
         "steps": int(r["steps"]),
         "rejected_steps": int(r["rejected"]),
@@ -390,22 +584,54 @@ def _run_once(arch: ArchSpec, protocol: Protocol, record_every: int) -> RodResul
         static_residual=float(r["static_residual"]),
         theta0=float(r["theta0"]),
         h0=float(r["h0"]),
-        t_snap=float(t_snap),
-        mu_snap=mu_snap,
-        theta_max=th_max,
-        t_theta_max=t_m,
-        theta_max_signed=th_signed,
-        theta_osc=float(theta_osc),
-        amplification=amplification,
-        growth=growth,
-        window=window,
         arch=arch,
         protocol=p,
         stats=stats,
-        amplification_note=note,
-        antisymmetric_period=float(t_anti),
-        osc_window=(float(t_p), float(w_end)),
+        **m,
     )
+
+
+def _measure(arch: ArchSpec, p: Protocol, t, r: dict, t_after: float) -> dict:
+    """The headline values of one run (t in t* units): snap, θ_max window, θ_osc, 𝒜, G."""
+    t_snap = float(r["t_snap"] / p.t_star)
+    mu_snap = float(np.interp(t_snap, t, r["mu"]))
+    t0w = min(p.pulse_end, t_snap)  # the forced push itself is not part of the window
+    window = (t0w, t_snap + t_after)
+    if p.window == "snap":
+        h = r["h"]
+        after = np.nonzero((t[1:-1] > t_snap) & (h[1:-1] >= h[:-2]) & (h[1:-1] >= h[2:]))[0]
+        if after.size == 0:
+            raise RodSolverError("no maximum of h after the snap within t_after; increase t_after")
+        window = (t0w, float(t[after[0] + 1]))
+    if t[-1] < window[1] - 1e-9:
+        raise RodSolverError("the run ended before the end of the window; increase t_max")
+    t_m, th_max, th_signed = abs_max(t, r["theta"], *window)
+    t_p = p.pulse_end
+    t_anti = antisymmetric_period(arch, p.mu0, p.t_star)
+    w_osc = t_anti if p.theta_osc_window is None else p.theta_osc_window
+    w_end = min(t_p + w_osc, t_snap)
+    theta_osc = half_peak_to_peak(t, r["theta"], t_p, w_end) if w_end > t_p else 0.0
+    amplification, note = None, ""
+    if t_p == 0.0:
+        note = NO_PRECURSOR_NOTE
+    elif theta_osc > 1e-12:
+        amplification = th_max / theta_osc
+    else:
+        note = ROUNDOFF_NOTE
+    return {
+        "t_snap": t_snap,
+        "mu_snap": mu_snap,
+        "theta_max": th_max,
+        "t_theta_max": t_m,
+        "theta_max_signed": th_signed,
+        "theta_osc": float(theta_osc),
+        "amplification": amplification,
+        "growth": th_max / arch.delta_alpha if arch.dalpha != 0.0 else None,
+        "window": window,
+        "amplification_note": note,
+        "antisymmetric_period": float(t_anti),
+        "osc_window": (float(t_p), float(w_end)),
+    }
 
 
 def inverted_branch(arch: ArchSpec, mus) -> dict:
