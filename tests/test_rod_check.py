@@ -173,6 +173,23 @@ def test_windows_are_nested():
     assert res["to-snap"].theta_max <= snap.theta_max <= res["through-snap"].theta_max
 
 
+def _check_grade(r):
+    """The grading rules, from the row's own values: only dynamic maxima are graded, μ_snap on
+    the scale max(|μ_snap,rod|, 0.1) (absolute near μ_snap = 0)."""
+    if r["kind"] == "pre-snapped":
+        assert r["grade"] == "pre-snapped" and "mu0" in r["reason"]
+        return
+    static = r["quantity"] != "mu_snap" and "static" in (r["kind_rod"], r["kind_truss"])
+    assert r["kind"] == ("static" if static else "dynamic")
+    if static:
+        assert r["grade"] == "static" and "start of its window" in r["reason"]
+        return
+    scale = max(abs(r["rod"]), 0.1) if r["quantity"] == "mu_snap" else abs(r["rod"])
+    d = abs(r["truss"] - r["rod"]) / scale
+    assert r["grade"] == ("10%" if d <= 0.1 else "30%" if d <= 0.3 else "fail")
+    assert r["reason"] == ""
+
+
 def test_check_has_the_calibration_and_the_validity_rows(small_check):
     cal = small_check["calibration"]
     for key in ("beta", "l0c", "time_unit_mode", "t_unit"):
@@ -188,14 +205,33 @@ def test_check_has_the_calibration_and_the_validity_rows(small_check):
     for r in rows:
         for key in ("rate", "dalpha", "gamma", "model", "quantity", "rod", "truss", "rel_diff"):
             assert key in r
+        for key in ("kind", "kind_rod", "kind_truss", "t_max_rod", "t_max_truss", "reason"):
+            assert key in r
         assert r["rel_diff"] == pytest.approx((r["truss"] - r["rod"]) / abs(r["rod"]), rel=1e-12)
-        want = (
-            "10%" if abs(r["rel_diff"]) <= 0.1 else "30%" if abs(r["rel_diff"]) <= 0.3 else "fail"
-        )
-        assert r["grade"] == want
+        _check_grade(r)
         assert r["rod_error"] is not None and r["rod_error"] >= 0
         # 𝒜 = G/γ in both models (θ_osc = γ δα)
     amp = [r for r in rows if r["quantity"] == "amplification"]
     assert amp and all(r["gamma"] == 1.0 for r in amp)
     # the other time unit is shown next to the chosen one
     assert set(small_check["time_unit_effect"]) == {"antisymmetric", "symmetric"}
+
+
+def test_cli_check_rod_json_validity_rows_say_where_the_maxima_are():
+    p = subprocess.run(
+        [sys.executable, "-c", CLI, "check-rod", "--json", "--nodes", "41", "--rates", "0.5"]
+        + ["--n-phase", "1", "--validity-rates", "0.1,0.5"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    rows = out["validity"]
+    assert rows and {r["kind"] for r in rows} <= {"static", "dynamic", "pre-snapped"}
+    for r in rows:
+        assert isinstance(r["t_max_rod"], float) and isinstance(r["t_max_truss"], float)
+        _check_grade(r)
+    # a rod mesh below the validated minimum is said once, not once per rod run
+    assert p.stderr.count("below the validated minimum") == 1
+    assert any("validated minimum" in w for w in out["rod_warnings"])

@@ -32,9 +32,21 @@ def test_shipped_map_schema_and_provenance(shipped):
 
 
 def test_shipped_rows_are_consistent(shipped):
+    mu0 = shipped["grid"]["mu0"]
     for r in shipped["rows"]:
         assert r["rel_diff"] == pytest.approx((r["truss"] - r["rod"]) / abs(r["rod"]), rel=1e-12)
-        assert r["grade"] == grade(r["rel_diff"])
+        # only dynamic maxima are graded; μ_snap on max(|μ_snap,rod|, 0.1), absolute near 0
+        if r["kind"] == "pre-snapped":
+            assert r["grade"] == "pre-snapped" and r["reason"]
+            assert mu0 in (r["rod"], r["truss"]) or r["quantity"] != "mu_snap"
+        elif r["kind"] == "static":
+            assert r["grade"] == "static" and r["quantity"] != "mu_snap"
+            assert "static" in (r["kind_rod"], r["kind_truss"])
+        else:
+            scale = max(abs(r["rod"]), 0.1) if r["quantity"] == "mu_snap" else abs(r["rod"])
+            assert r["grade"] == grade((r["truss"] - r["rod"]) / scale) and not r["reason"]
+        # the truss's maximum is static exactly when it lies at t = 0
+        assert (r["kind_truss"] == "static") == (r["t_max_truss"] <= 1e-6)
         assert r["rod_error"] >= 0 and r["truss_error"] >= 0
         if r["quantity"] == "growth":  # G = θ_max/δα, δα = α δα̂ (α = 0.1)
             th = next(
@@ -46,6 +58,20 @@ def test_shipped_rows_are_consistent(shipped):
             assert r["rod"] == pytest.approx(th["rod"] / (0.1 * r["dalpha"]), rel=1e-12)
             assert r["truss"] == pytest.approx(th["truss"] / (0.1 * r["dalpha"]), rel=1e-12)
     assert grade_table(shipped["rows"]) == shipped["grades"]
+    for g in shipped["grades"]:  # every row is counted once, graded or set apart
+        n = sum(
+            1 for r in shipped["rows"] if (r["model"], r["quantity"]) == (g["model"], g["quantity"])
+        )
+        assert g["10%"] + g["30%"] + g["fail"] + g["not graded"] == n
+
+
+def test_pre_snapped_scenarios_are_set_apart(shipped):
+    # a precursor large enough to snap the rod before the unloading (μ_snap = μ0): not a
+    # "fail" of the truss but a scenario outside the comparison
+    mu0 = shipped["grid"]["mu0"]
+    pre = [r for r in shipped["rows"] if r["quantity"] == "mu_snap" and r["rod"] == mu0]
+    assert pre and all(r["kind"] == "pre-snapped" and "snapped" in r["reason"] for r in pre)
+    assert not any(r["grade"] == "fail" for r in shipped["rows"] if r["kind"] == "pre-snapped")
     assert grade(0.1) == "10%" and grade(-0.3) == "30%" and grade(0.31) == "fail"
 
 

@@ -50,6 +50,7 @@ from ..constants import BETA, L0C, T_STAR
 from ..validation import ParameterError, as_choice, as_in_range, as_int_in_range, as_positive
 from ._calibration import MIN_NODES as CALIBRATION_MIN_NODES
 from ._calibration import TIME_UNIT_MODES, calibrate
+from ._core import RodWarning
 from ._model import ArchSpec, Protocol
 from ._run import (
     antisymmetric_period,
@@ -60,7 +61,7 @@ from ._run import (
     run,
 )
 from ._shallow import shallow_bifurcation, shallow_fold
-from ._validity import MODELS, grade_table, validity_map
+from ._validity import MODELS, _warn_once, grade_table, validity_map
 
 __all__ = ["check", "mapping_factor", "CHECK_DEFAULTS"]
 
@@ -196,7 +197,29 @@ def check(
         per period of the chosen mode) and the rod's precursor phases there. The calibration
         and the map use ``max(n_nodes, 41)`` nodes (their mesh-error estimates need it).
     """
-    setup, out = _setup(experiment, kwargs, locals())
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", RodWarning)
+        out = _check(experiment, kwargs, locals())
+    rod_warnings = sorted({str(w.message) for w in caught if issubclass(w.category, RodWarning)})
+    for w in caught:  # anything else passes through unchanged
+        if not issubclass(w.category, RodWarning):
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    _warn_once(rod_warnings)
+    out["rod_warnings"] = rod_warnings
+    return out
+
+
+def _check(experiment, kwargs, args) -> dict:
+    """The body of :func:`check` (its arguments in ``args``)."""
+    setup, out = _setup(experiment, kwargs, args)
+    rates, dt = args["rates"], args["dt"]
+    validity_rates, validity_phases = args["validity_rates"], args["validity_phases"]
+    validity_dalphas, validity_gammas = args["validity_dalphas"], args["validity_gammas"]
+    validity_models, time_unit_mode = args["validity_models"], args["time_unit_mode"]
+    forces, dalpha_growth = args["forces"], args["dalpha_growth"]
+    dalpha_fixed, rate_fixed = args["dalpha_fixed"], args["rate_fixed"]
     c = out["mapping"]["at_mu0"]["c"]
     out["amplification_vs_rate"] = _amplification_rows(setup, rates, c)
     out["growth_vs_rate"] = {f"{da:g}": _growth_rows(setup, rates, da, c) for da in dalpha_growth}

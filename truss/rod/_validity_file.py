@@ -12,9 +12,12 @@ Schema (``"schema": "vmtruss.rod.validity/1"``)::
       "calibration": {...},                           # Calibration.as_dict()
       "settings": {...}, "definitions": {...},        # of validity_map
       "rows": [{"rate", "dalpha", "gamma", "gamma_measured", "model", "quantity", "rod",
-                "rod_error", "truss", "rel_diff", "grade", "resolved"}, ...],
+                "rod_error", "rod_error_is_lower_bound", "truss", "truss_error",
+                "mu_of_truss_max", "rel_diff", "graded_diff", "grade_scale", "grade", "kind",
+                "kind_rod", "kind_truss", "t_max_rod", "t_max_truss", "reason",
+                "resolved"}, ...],
       "skipped": [{"rate", "dalpha", "gamma", "reason"}, ...],
-      "grades": [{"model", "quantity", "10%", "30%", "fail"}, ...]
+      "grades": [{"model", "quantity", "10%", "30%", "fail", "not graded"}, ...]
     }
 
 Rates are per period of the calibration's mode (``time_unit_mode``) in both models; ``rod`` and
