@@ -15,12 +15,15 @@ models started suddenly from rest at μ0 = 0.35, θ_max over the snap stroke, th
 phase envelope over 3 holds and the truss's over 8 phases. Each rod number carries its
 time-step plus mesh error.
 
-**Reading it**: points below the dashed line agree to 10 %, below the dotted one to 30 %. At
-rates ≥ 0.25 per period the maximum is the precursor's first peak or the static response at
-μ0, which the calibration matches by construction; at slower rates the growth through the
-unstable region decides, and θ_max oscillates with the rate in both models with slightly
-different phases, so the pointwise agreement is lost (see *Where the truss stands for the rod*
-in the documentation).
+**Reading it**: only the graded rows are drawn, those whose maxima both come from the
+dynamics; points below the dashed line agree to 10 %, below the dotted one to 30 % (μ_snap on
+the scale max(|μ_snap|, 0.1), absolute near μ_snap = 0). At rates ≥ 0.25 per period both
+maxima lie at the start of the window (``kind = "static"``: the static response at μ0 or the
+precursor's first peak, which the calibration matches by construction) and are not graded;
+scenarios whose precursor alone snaps the rod (``"pre-snapped"``) are set apart too. At slower
+rates the growth through the unstable region decides, and θ_max oscillates with the rate in
+both models with slightly different phases, so the pointwise agreement is lost (see *Where the
+truss stands for the rod* in the documentation).
 """
 
 import matplotlib.pyplot as plt
@@ -34,10 +37,11 @@ print(
     f"L0C = {cal['l0c']:.4f} ± {cal['l0c_error']:.1g}, time unit = {cal['time_unit_mode']} period "
     f"(rod {cal['t_unit']:.5f} L^2 sqrt(rhoA/B), truss {cal['t_osc']:.4f} natural units)"
 )
-for g in data["grades"]:
+for g in data["grades"]:  # graded rows: dynamic maxima only
     print(
         f"{g['model']:8s} {g['quantity']:14s} "
-        f"10%: {g['10%']:3d}  30%: {g['30%']:3d}  fail: {g['fail']:3d}"
+        f"10%: {g['10%']:3d}  30%: {g['30%']:3d}  fail: {g['fail']:3d}  "
+        f"not graded (static maxima, pre-snapped): {g['not graded']:3d}"
     )
 
 quantities = ("theta_max", "amplification", "growth", "mu_snap")
@@ -45,10 +49,14 @@ styles = {"linear": ("C0", "o"), "quartic": ("C1", "s"), "exact": ("C2", "^")}
 fig, ax = plt.subplots(1, 4, figsize=(12, 3.4), constrained_layout=True)
 for a, q in zip(ax, quantities, strict=True):
     for k, (model, (color, marker)) in enumerate(styles.items()):
-        rows = [r for r in data["rows"] if r["quantity"] == q and r["model"] == model]
+        rows = [
+            r
+            for r in data["rows"]
+            if r["quantity"] == q and r["model"] == model and r["kind"] == "dynamic"
+        ]
         a.scatter(
             [r["rate"] * (1 + 0.05 * k) for r in rows],
-            [max(abs(r["rel_diff"]), 1e-4) for r in rows],
+            [max(abs(r["graded_diff"]), 1e-4) for r in rows],
             s=[12 + 10 * r["gamma"] for r in rows],
             c=color,
             marker=marker,
@@ -61,6 +69,6 @@ for a, q in zip(ax, quantities, strict=True):
     a.set_yscale("log")
     a.set_title(q)
     a.set_xlabel("|μ̇| per antisymmetric period")
-ax[0].set_ylabel("|truss − rod| / |rod|")
+ax[0].set_ylabel("|truss − rod| / scale (|rod|; μ_snap: max(|rod|, 0.1))")
 ax[0].legend(fontsize=7)
 plt.show()

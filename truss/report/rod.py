@@ -117,8 +117,10 @@ _QUANTITY_LABEL = {
 
 
 def validity_figure(rows, path, time_unit_mode: str = "antisymmetric") -> str:
-    """|rel_diff| of each truss rung against the rate, one panel per quantity, with the 10 %
-    and 30 % bands; marker size grows with γ, filled markers for the smallest δα̂."""
+    """|graded_diff| of each truss rung against the rate, one panel per quantity, with the 10 %
+    and 30 % bands; marker size grows with γ, filled markers for the smallest δα̂. Only the
+    graded rows (``kind == "dynamic"``) are drawn: static maxima and pre-snapped scenarios are
+    not graded (:func:`truss.rod.validity_map`)."""
     path = pathlib.Path(path)
     fig, ax = new_figure((12, 3.4), ncols=4)
     dal = sorted({r["dalpha"] for r in rows})
@@ -126,13 +128,19 @@ def validity_figure(rows, path, time_unit_mode: str = "antisymmetric") -> str:
     for k, q in enumerate(_QUANTITY_LABEL):
         a = ax[k]
         for model, (color, marker) in _MODEL_STYLE.items():
-            sel = [r for r in rows if r["quantity"] == q and r["model"] == model]
+            sel = [
+                r
+                for r in rows
+                if r["quantity"] == q
+                and r["model"] == model
+                and r.get("kind", "dynamic") == "dynamic"
+            ]
             for r in sel:
                 size = 4 + 3 * gam.index(r["gamma"])
                 face = color if r["dalpha"] == dal[0] else "none"
                 a.plot(
                     r["rate"] * (1 + 0.04 * list(_MODEL_STYLE).index(model)),
-                    max(abs(r["rel_diff"]), 1e-4),
+                    max(abs(r.get("graded_diff", r["rel_diff"])), 1e-4),
                     marker,
                     color=color,
                     mfc=face,
@@ -146,11 +154,12 @@ def validity_figure(rows, path, time_unit_mode: str = "antisymmetric") -> str:
         a.set_yscale("log")
         a.set_xlabel(f"|μ̇| (per {time_unit_mode} period)")
         a.set_title(_QUANTITY_LABEL[q], fontsize=9)
-    ax[0].set_ylabel("|truss − rod| / |rod|")
+    ax[0].set_ylabel("|truss − rod| / scale")
     ax[0].legend(fontsize=7, title="truss rung", title_fontsize=7)
     fig.suptitle(
-        "calibrated truss against the rod, snap-stroke window (dashed 10 %, dotted 30 %; "
-        f"filled: δα̂ = {dal[0]:g}; larger markers: larger γ)",
+        "calibrated truss against the rod, snap-stroke window, dynamic maxima only (dashed "
+        f"10 %, dotted 30 %; filled: δα̂ = {dal[0]:g}; larger markers: larger γ; scale |rod|, "
+        "for μ_snap max(|rod|, 0.1))",
         fontsize=9,
     )
     return save_figure(fig, path, dpi=120)
