@@ -10,17 +10,16 @@ import numpy as np
 import pytest
 
 from truss import rod
-from truss.sweeps import rod_sweep
+from truss.sweeps import phase_grid, rod_sweep
 
 ARCH = rod.ArchSpec(n_nodes=21)
 PROTO = rod.Protocol(window="snap")
 
 
 def _antisymmetric_period(arch, mu0, t_star):
-    perfect = dataclasses.replace(arch, dalpha=0.0)
-    eq = rod.equilibrium(perfect, mu0)
-    md = rod.modes(perfect, eq["hessian_band"], k=4, t_star=t_star)
-    return float(md["period"][int(np.argmin(md["symmetry"]))])
+    # the lowest-frequency antisymmetric mode of the perfect arch (checked against the closed
+    # form of the compressed clamped beam in tests/test_rod_modes.py)
+    return rod.antisymmetric_period(dataclasses.replace(arch, dalpha=0.0), mu0, t_star)
 
 
 @pytest.fixture(scope="module")
@@ -130,8 +129,20 @@ def test_gamma_axis_sets_the_free_oscillation_of_the_pulse():
     # gamma = 0 is the sweep without a precursor
     plain = rod_sweep(ARCH, PROTO, rate=1.0, dalpha=d, error_estimate=False, progress=False)
     assert out.theta_max.isel(gamma=0).values.ravel()[0] == plain.theta_max.values.ravel()[0]
-    # a larger precursor gives a larger theta_max (the mode is amplified, not damped)
-    assert np.all(np.diff(out.theta_max.values.ravel()) > 0)
+    # a larger precursor gives a larger phase envelope of theta_max (the mode is amplified, not
+    # damped); at one phase it need not: phase 0 is an unfavourable one here (the paper's
+    # appendix on the importance of phase)
+    env = rod_sweep(
+        ARCH,
+        PROTO,
+        rate=1.0,
+        dalpha=d,
+        gamma=gammas,
+        phase=phase_grid(6),
+        error_estimate=False,
+        progress=False,
+    )
+    assert np.all(np.diff(env.theta_max.max("phase").values.ravel()) > 0)
 
 
 def test_rod_error_control_is_the_rods_own():

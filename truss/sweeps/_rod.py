@@ -7,13 +7,13 @@ The grid is that of the truss sweeps, in the rod's own terms (as in :func:`truss
 * precursor amplitude: the horizontal body force ``F`` (B/L³) of a pulse lasting half a period
   ``T_A`` of the lowest antisymmetric mode of the perfect arch at μ0, at fixed μ0 (ends held);
   either given (axis ``force``) or set from a target ``γ`` (axis ``gamma``): the pulse leaves
-  a free oscillation of the perfect arch at μ0 of amplitude ``θ_pulse = k F`` (measured once
-  per arch by :func:`pulse_response`; linear for small F, the relative deviation growing
-  like ``(θ/α)²``: 0.8 % at ``θ = 0.1 α``), and ``F = γ α |δα̂| / k`` gives
-  ``θ_pulse = γ δα``, the analogue of the truss's ``ψ_A⁰ = γ |δα̂|`` (an oscillation added to
-  the equilibrium). The rod's own θ_osc (half the peak-to-peak of θ in the first ``T_A``
-  after the pulse, during the unloading, which the imperfection also excites) is reported as
-  ``gamma_measured = θ_osc/δα``;
+  a free oscillation of the perfect arch at μ0 of amplitude ``θ_pulse(F)``, linear for small
+  F (``θ_pulse = k F``, :func:`pulse_response`) and faster than linear beyond (1 % above it at
+  ``θ = 0.025 α`` on 21 nodes); the force of a target is found by the secant method from the
+  linear estimate (:func:`force_for_amplitude`), so that ``θ_pulse = γ δα``, the analogue of
+  the truss's ``ψ_A⁰ = γ |δα̂|`` (an oscillation added to the equilibrium). The rod's own
+  θ_osc (half the peak-to-peak of θ in the first ``T_A`` after the pulse, during the
+  unloading, which the imperfection also excites) is reported as ``gamma_measured = θ_osc/δα``;
 * precursor phase ``φ`` (rad): the ends are held at μ0 for ``φ/(2π) T_A`` after the pulse
   before the unloading starts, so the oscillation's phase at the start runs over one period
   while μ0 stays fixed.
@@ -36,6 +36,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from .. import rod
 from ._definition import SweepDefinition
 
 __all__ = ["variables", "coords", "dataset_attrs", "compute_block", "locate"]
@@ -158,8 +159,6 @@ def dataset_attrs(d: SweepDefinition) -> dict:
 @lru_cache(maxsize=64)
 def period(arch, mu0: float, t_star: float) -> float:
     """``T_A``: period (t*) of the lowest antisymmetric mode of the perfect arch at ``mu0``."""
-    from .. import rod  # deferred: truss.rod (mpmath, the compiled rod) only for rod sweeps
-
     # the lowest-frequency antisymmetric mode (an argmin over the mirror scores picks any of
     # the antisymmetric modes: their scores all tie at -1 to round-off)
     return rod.antisymmetric_period(dataclasses.replace(arch, dalpha=0.0), mu0, t_star)
@@ -174,28 +173,55 @@ def pulse_response(arch, protocol) -> float:
     """``k``: amplitude (rad) of the free oscillation of θ that a pulse of unit force leaves in
     the perfect arch at μ0 (ends held for one period ``T_A`` after the pulse, θ_osc measured
     over that period, force :data:`F_REF`), per unit force (rad per B/L³)."""
-    from .. import rod  # deferred: truss.rod (mpmath, the compiled rod) only for rod sweeps
+    return pulse_amplitude(arch, protocol, F_REF) / F_REF
 
+
+@lru_cache(maxsize=256)
+def pulse_amplitude(arch, protocol, force: float) -> float:
+    """θ_pulse (rad): the amplitude of the free oscillation of θ that a pulse of ``force``
+    (B/L³) leaves in the perfect arch at μ0 (see :func:`pulse_response`)."""
     t_a = period(arch, protocol.mu0, protocol.t_star)
     proto = dataclasses.replace(
         protocol,
         rate=1.0,
-        force=F_REF,
+        force=float(force),
         force_start=0.0,
         force_duration=0.5 * t_a,
         t_hold=1.5 * t_a,
         theta_osc_window=t_a,
         window="to-snap",
     )
-    r = rod.run(dataclasses.replace(arch, dalpha=0.0), proto)
-    return float(r.theta_osc) / F_REF
+    return float(rod.run(dataclasses.replace(arch, dalpha=0.0), proto).theta_osc)
+
+
+#: Relative accuracy of the force that gives a target θ_pulse (secant on the pulse's response).
+PULSE_RTOL = 1e-6
+
+
+@lru_cache(maxsize=1024)
+def force_for_amplitude(arch, protocol, theta: float) -> float:
+    """The force F (B/L³) whose pulse leaves θ_pulse = ``theta`` (rad): the linear estimate
+    ``theta / k`` refined by the secant method on :func:`pulse_amplitude` (the response grows
+    faster than linearly: measured 1 % above it at θ = 0.025 α on 21 nodes), to
+    :data:`PULSE_RTOL`."""
+    if theta == 0.0:
+        return 0.0
+    f0 = theta / pulse_response(arch, protocol)
+    g0 = pulse_amplitude(arch, protocol, f0) - theta
+    f1 = f0 * theta / (theta + g0)
+    for _ in range(8):
+        g1 = pulse_amplitude(arch, protocol, f1) - theta
+        if abs(g1) <= PULSE_RTOL * theta or g1 == g0:
+            return f1
+        f0, f1, g0 = f1, f1 - g1 * (f1 - f0) / (g1 - g0), g1
+    raise ArithmeticError(f"no pulse force gives theta_pulse = {theta:g} rad")
 
 
 def _force(d: SweepDefinition, dalpha: float, amp: float) -> float:
     if d.amp_name == "force":
         return amp
     t = d.template
-    return amp * t.arch.alpha * abs(dalpha) / pulse_response(t.arch, t.protocol)
+    return force_for_amplitude(t.arch, t.protocol, amp * t.arch.alpha * abs(dalpha))
 
 
 def _protocol(d: SweepDefinition, rate: float, force: float, phase: float, t_a: float):
@@ -227,8 +253,6 @@ def _values(r, hold: float) -> dict:
 
 
 def _point(d: SweepDefinition, rate, dalpha, amp, phase) -> dict:
-    from .. import rod  # deferred: truss.rod (mpmath, the compiled rod) only for rod sweeps
-
     t = d.template
     arch = dataclasses.replace(t.arch, dalpha=dalpha)
     t_a = period(t.arch, t.protocol.mu0, t.protocol.t_star)
