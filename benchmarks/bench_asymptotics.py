@@ -7,7 +7,10 @@ Measures (medians of repeated runs, side by side in the same process):
 * building the solution (coefficients A, B at −τ_i);
 * a grid of 1,000 τ values on [−τ_i, 3]: closed form per point (each at its own precision),
   one pass of mpmath's Taylor ODE integrator (``evaluate(method="ode")``, 16 + 10 digits)
-  sampled on the grid, SciPy DOP853 (float64, dense output).
+  sampled on the grid, SciPy DOP853 (float64, dense output), and the float64 fundamental
+  system (:class:`asymptotics.Float64Solution`: its first call, which builds the fundamental
+  system for the process, and a cached one), each with its error against the closed form;
+* the phase-optimal maximum (one γ) on the closed form at 16 digits and in float64.
 
 Run: ``PYTHONPATH=. python benchmarks/bench_asymptotics.py [--quick] [--json]``.
 """
@@ -38,7 +41,8 @@ def main(argv=None):
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
     args = parser.parse_args(argv)
 
-    from asymptotics import CriticalSolution, solve_dop853
+    from asymptotics import CriticalSolution, Float64Solution, phase_optimal_max, solve_dop853
+    from asymptotics._float64 import fundamental_system
 
     c = 0.385  # any positive c: the cost does not depend on it
     gamma = 0.5
@@ -100,8 +104,33 @@ def main(argv=None):
         err = float(np.max(np.abs(ode_f64()[0][::50] - ref)))
         grid_rows[-1]["max_error_vs_closed_form"] = err
 
+        def float64(first):
+            if first:  # a fresh process: the fundamental system is built on the first call
+                fundamental_system.cache_clear()
+            f = Float64Solution(c, tau_i)
+            return f.evaluate(grid, "psi", gamma=gamma)
+
+        for first, label in ((True, "first call"), (False, "cached basis")):
+            t = _median_time(lambda: float64(first), repeat)
+            grid_rows.append(
+                dict(
+                    route=f"float64 fundamental system ({label})",
+                    tau_i=tau_i,
+                    grid_s=t,
+                    max_error_vs_closed_form=float(np.max(np.abs(float64(False)[::50] - ref))),
+                )
+            )
+    phase_rows = []
+    for method, kw in (("closed-form", {"digits": 16, "basis": "real"}), ("float64", {})):
+        t = _median_time(lambda: phase_optimal_max(c, gamma, 4.0, method=method, **kw), 1)
+        phase_rows.append(dict(method=method, seconds=t))
+
     if args.json:
-        print(json.dumps({"single": rows, "grid_1000": grid_rows}, indent=2))
+        print(
+            json.dumps(
+                {"single": rows, "grid_1000": grid_rows, "phase_optimal_max": phase_rows}, indent=2
+            )
+        )
         return 0
     print("Single evaluations (median seconds)")
     print(
@@ -124,6 +153,9 @@ def main(argv=None):
                 f"tau_i={tau_i:<5g} {g['route']:<36s} {g['grid_s']:10.3e} "
                 f"x{g['grid_s'] / base['grid_s']:8.1f}{extra}"
             )
+    print("\nPhase-optimal maximum, one gamma (median seconds)")
+    for r in phase_rows:
+        print(f"{r['method']:<12s} {r['seconds']:10.3e}")
     return 0
 
 

@@ -107,7 +107,10 @@ def test_generated_references_are_complete(built_site):
     assert "--rate" in cli and "|dmu/dt|" in cli
     scenes = (out / "scenes.html").read_text(encoding="utf-8")
     for section in SECTIONS:
-        for key in load_scene("default").sections.get(section, {}):
+        # a loaded scene holds each section's validated table; keys starting with "_" are what
+        # the section derived (not scene keys, and not in the reference)
+        keys = [k for k in load_scene("default").sections.get(section, {}) if k[0] != "_"]
+        for key in keys:
             assert (
                 f'<code class="docutils literal notranslate"><span class="pre">{key}</span>'
                 in scenes
