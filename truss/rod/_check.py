@@ -41,6 +41,7 @@ truss at γ = 0 with each choice of the time-unit mode).
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -197,8 +198,6 @@ def check(
         per period of the chosen mode) and the rod's precursor phases there. The calibration
         and the map use ``max(n_nodes, 41)`` nodes (their mesh-error estimates need it).
     """
-    import warnings
-
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", RodWarning)
         out = _check(experiment, kwargs, locals())

@@ -45,6 +45,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
+import warnings
 
 import numpy as np
 
@@ -222,18 +223,7 @@ def validity_map(
         reason), ``settings`` (with ``rod_warnings``, the distinct warnings of the rod runs)
         and ``definitions``.
     """
-    import warnings
-
-    rates = [as_positive(f"rates[{i}]", r) for i, r in enumerate(rates)]
-    dalphas = [
-        as_in_range(f"dalphas[{i}]", d, 0.0, 0.5, lo_open=True) for i, d in enumerate(dalphas)
-    ]
-    gammas = [as_in_range(f"gammas[{i}]", g, 0.0, 1e3) for i, g in enumerate(gammas)]
-    for i, m in enumerate(models):
-        if m not in MODELS:
-            raise ParameterError(f"models[{i}] must be one of {MODELS} (got {m!r})")
-    n_phase = as_int_in_range("n_phase", n_phase, 1, 64)
-    dt = as_positive("dt", dt)
+    rates, dalphas, gammas, n_phase, dt = _checked_grid(rates, dalphas, gammas, models, n_phase, dt)
     ts = cal.t_unit.value
     a0 = ArchSpec(alpha=cal.alpha, extensibility=cal.extensibility, n_nodes=n_nodes)
     t_a = antisymmetric_period(a0, mu0, ts)
@@ -277,10 +267,21 @@ def validity_map(
     return {"rows": rows, "skipped": skipped, "settings": settings, "definitions": DEFINITIONS}
 
 
+def _checked_grid(rates, dalphas, gammas, models, n_phase, dt):
+    """The validated grid of :func:`validity_map` (ParameterError naming the entry)."""
+    rates = [as_positive(f"rates[{i}]", r) for i, r in enumerate(rates)]
+    dalphas = [
+        as_in_range(f"dalphas[{i}]", d, 0.0, 0.5, lo_open=True) for i, d in enumerate(dalphas)
+    ]
+    gammas = [as_in_range(f"gammas[{i}]", g, 0.0, 1e3) for i, g in enumerate(gammas)]
+    for i, m in enumerate(models):
+        if m not in MODELS:
+            raise ParameterError(f"models[{i}] must be one of {MODELS} (got {m!r})")
+    return rates, dalphas, gammas, as_int_in_range("n_phase", n_phase, 1, 64), as_positive("dt", dt)
+
+
 def _warn_once(messages: list[str]) -> None:
     """Issue the rod runs' warnings once per kind (mesh, snap past μ = 0), not once per run."""
-    import warnings
-
     snaps = [m for m in messages if m.startswith("the arch snapped at mu")]
     for m in messages:
         if m not in snaps:

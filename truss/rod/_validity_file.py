@@ -31,6 +31,9 @@ import pathlib
 import time
 
 from ..files import atomic_write_text, provenance
+from ._calibration import calibrate
+from ._check import _clean
+from ._validity import grade_table, validity_map
 
 __all__ = ["DEFAULT_PATH", "SCHEMA", "SHIPPED_GRID", "load_validity", "write_validity"]
 
@@ -54,9 +57,6 @@ SHIPPED_GRID = {
 
 def compute_validity(grid: dict | None = None) -> dict:
     """The file's content for ``grid`` (default :data:`SHIPPED_GRID`)."""
-    from ._calibration import calibrate
-    from ._validity import grade_table, validity_map
-
     g = {**SHIPPED_GRID, **(grid or {})}
     t0 = time.perf_counter()
     cal = calibrate(
@@ -94,8 +94,6 @@ def compute_validity(grid: dict | None = None) -> dict:
 def write_validity(path=DEFAULT_PATH, grid: dict | None = None) -> pathlib.Path:
     """Compute the map and write it atomically (:func:`truss.files.atomic_write_text`: an
     interruption leaves the previous file intact)."""
-    from ._check import _clean
-
     path = pathlib.Path(path)
     data = _clean(compute_validity(grid))
     return atomic_write_text(path, json.dumps(data, indent=1, allow_nan=False) + "\n")

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..dynamics import Experiment
+from ..rod import ArchSpec, Protocol
 from ..validation import ParameterError, as_in_range
 
 __all__ = ["SweepDefinition", "RodTemplate", "MODELS", "grid_dims", "differences"]
@@ -66,7 +67,6 @@ class RodTemplate:
     mesh_error: bool = False
 
     def __post_init__(self):
-        from ..rod import ArchSpec, Protocol  # deferred: truss.rod only for rod sweeps
 
         if not isinstance(self.arch, ArchSpec) or not isinstance(self.protocol, Protocol):
             raise ParameterError("RodTemplate needs a truss.rod.ArchSpec and a truss.rod.Protocol")

@@ -17,6 +17,7 @@ import warnings
 
 import numpy as np
 
+from .. import rod
 from ..dynamics import Experiment, as_experiment
 from ..validation import ParameterError
 from ._budget import check_size
@@ -200,7 +201,6 @@ def rod_definition(
     max_points: int | None = None,
 ) -> SweepDefinition:
     """The :class:`SweepDefinition` of a rod sweep (see :func:`rod_sweep`)."""
-    from .. import rod  # deferred: truss.rod (mpmath, the compiled rod) only for rod sweeps
 
     arch = rod.ArchSpec() if arch is None else arch
     protocol = rod.Protocol(**ROD_DEFAULTS) if protocol is None else protocol
