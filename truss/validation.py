@@ -2,15 +2,24 @@
 
 Every check raises :class:`ParameterError`, whose message names the parameter, the allowed
 range and the value received, e.g. ``beta must be a finite number > 0 (got -1.0)``.
+
+A string is never a number: ``as_finite("mu0", "0.35")`` raises
+``mu0: expected a number, got the string "0.35"`` (scene files and experiment files are typed,
+and so is the API). Text that is meant to be read as a number (a command-line value, a part of a
+grid specification such as ``"0.1:1:5"``) is marked as such with :class:`NumberText`, which the
+checks parse.
 """
 
 from __future__ import annotations
 
+import json
 import math
 import numbers
 
 __all__ = [
     "ParameterError",
+    "NumberText",
+    "string_error",
     "as_finite",
     "as_positive",
     "as_nonnegative",
@@ -85,7 +94,29 @@ class ParameterError(ValueError):
     """A parameter outside its allowed range; the message names both."""
 
 
+class NumberText(str):
+    """Text to be read as a number: a command-line value or a part of a grid specification.
+
+    The checks of this module refuse a plain string where a number belongs (see
+    :func:`string_error`) and parse a ``NumberText``, so ``as_positive("--rate",
+    NumberText("0.1"))`` is 0.1 and ``as_positive("--rate", NumberText("abc"))`` raises
+    ``--rate must be a finite number > 0 (got 'abc')``.
+    """
+
+    __slots__ = ()
+
+
+def string_error(name: str, value: str) -> ParameterError:
+    """The error of a string given where a number belongs, e.g.
+    ``mu0: expected a number, got the string "0.35"``."""
+    return ParameterError(
+        f"{name}: expected a number, got the string {json.dumps(value, ensure_ascii=False)}"
+    )
+
+
 def _as_float(name: str, value, allowed: str) -> float:
+    if isinstance(value, str) and not isinstance(value, NumberText):
+        raise string_error(name, value)
     if isinstance(value, bool) or not isinstance(value, numbers.Real | str):
         raise ParameterError(f"{name} must be {allowed} (got {value!r})")
     try:
@@ -155,10 +186,12 @@ def as_in_range(
 def as_int_in_range(name: str, value, lo: int | None = None, hi: int | None = None) -> int:
     """Return ``value`` as an int in ``[lo, hi]``, or raise naming ``name``."""
     allowed = f"an integer in {_interval(lo, hi, lo is None, hi is None)}"
+    if isinstance(value, str) and not isinstance(value, NumberText):
+        raise string_error(name, value)
     if isinstance(value, bool):
         raise ParameterError(f"{name} must be {allowed} (got {value!r})")
     try:
-        if isinstance(value, str):
+        if isinstance(value, NumberText):
             n = int(value.strip())
         elif isinstance(value, numbers.Integral):
             n = int(value)
@@ -211,18 +244,19 @@ def _is_number(x) -> bool:
 def check_scene_types(table: dict, defaults: dict, prefix: str) -> None:
     """Scene files are typed (TOML): a key whose default is a number (or a list of numbers)
     must hold a number (or numbers), not a string such as ``"0.3"``; raise naming
-    ``prefix.key``."""
+    ``prefix.key`` (:func:`string_error`). (The range checks of this module refuse strings too,
+    for keys whose default is not a number.)"""
     sep = "" if prefix.endswith(".") else "."
     for key, value in table.items():
         default = defaults.get(key)
         name = f"{prefix}{sep}{key}"
         if _is_number(default) and isinstance(value, str):
-            raise ParameterError(f"{name} must be a number, not a string (got {value!r})")
+            raise string_error(name, value)
         if isinstance(default, list | tuple) and default and all(map(_is_number, default)):
             items = value if isinstance(value, list | tuple) else [value]
             for i, x in enumerate(items):
                 if isinstance(x, str):
-                    raise ParameterError(f"{name}[{i}] must be a number, not a string (got {x!r})")
+                    raise string_error(f"{name}[{i}]", x)
 
 
 def check_distinct(name: str, values) -> list:

@@ -51,9 +51,10 @@ class ArgumentParser(argparse.ArgumentParser):
 
 
 def _typed(check, name: str, *extra):
+    # the command-line text is a number to read (NumberText), which the checks parse
     def convert(text: str):
         try:
-            return check(name, text, *extra)
+            return check(name, v.NumberText(text), *extra)
         except v.ParameterError as exc:
             raise argparse.ArgumentTypeError(str(exc)) from None
 

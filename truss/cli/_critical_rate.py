@@ -54,13 +54,13 @@ def register(subparsers) -> None:
 def _rate_range(text: str):
     import argparse
 
-    from ..validation import ParameterError, as_positive
+    from ..validation import NumberText, ParameterError, as_positive
 
     parts = text.split(",")
     try:
         if len(parts) != 2:
             raise ParameterError(f"--rate-range must be LO,HI (got {text!r})")
-        lo, hi = (as_positive("--rate-range", p) for p in parts)
+        lo, hi = (as_positive("--rate-range", NumberText(p)) for p in parts)
         if not lo < hi:
             raise ParameterError(f"--rate-range must have LO < HI (got {text!r})")
     except ParameterError as exc:

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from ..validation import ParameterError, as_finite, as_int_in_range
+from ..validation import NumberText, ParameterError, as_finite, as_int_in_range
 
 __all__ = ["parse_grid", "as_axis", "phase_grid"]
 
@@ -31,15 +31,15 @@ def parse_grid(text: str, name: str) -> np.ndarray:
         parts = text.split(":")
         if len(parts) not in (3, 4) or (len(parts) == 4 and parts[3] not in ("log", "lin")):
             raise ParameterError(f"{name} must be {forms} (got {text!r})")
-        lo = as_finite(f"{name} (range start)", parts[0])
-        hi = as_finite(f"{name} (range end)", parts[1])
-        n = as_int_in_range(f"{name} (number of points)", parts[2], 1, 10_000_000)
+        lo = as_finite(f"{name} (range start)", NumberText(parts[0]))
+        hi = as_finite(f"{name} (range end)", NumberText(parts[1]))
+        n = as_int_in_range(f"{name} (number of points)", NumberText(parts[2]), 1, 10_000_000)
         if len(parts) == 4 and parts[3] == "log":
             if not (lo > 0 and hi > 0):
                 raise ParameterError(f"{name}: a log range needs lo, hi > 0 (got {text!r})")
             return np.geomspace(lo, hi, n)
         return np.linspace(lo, hi, n)
-    return np.array([as_finite(name, p) for p in text.split(",")], dtype=float)
+    return np.array([as_finite(name, NumberText(p)) for p in text.split(",")], dtype=float)
 
 
 def as_axis(name: str, values, *, positive: bool = False, nonnegative: bool = False) -> np.ndarray:
