@@ -42,6 +42,7 @@ __all__ = [
     "T_RAMP_MIN_T_OSC",
     "TAU_I_MAX",
     "ATOL_MIN",
+    "ALPHA_MIN",
 ]
 
 # Physical ranges of the truss parameters, shared by the API, the CLI and scene files (measured
@@ -88,6 +89,11 @@ T_RAMP_MIN_T_OSC: float = 1e-6
 ATOL_MIN: float = 1e-30
 #: Largest start time τ_i of the critical equation (asymptotics API, CLI and scenes).
 TAU_I_MAX: float = 30.0
+#: Smallest clamp angle α (radians) of the exact truss: below about 1e-3 its equilibrium solve
+#: no longer converges at the paper's β, L0C and μ = 0.35 (residual 1e-10 after 50 Newton steps
+#: at 7e-4, 5e-4 at 1e-10, measured with ``vmtruss statics --alpha`` and ``simulate --model
+#: exact``), and below about 1e-77 α⁴ underflows (ZeroDivisionError at 1e-320).
+ALPHA_MIN: float = 1e-3
 
 
 class ParameterError(ValueError):

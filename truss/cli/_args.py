@@ -181,9 +181,9 @@ def add_model_options(p) -> None:
     )
     p.add_argument(
         "--alpha",
-        type=in_range("--alpha", 0, 1, lo_open=True, hi_open=True),
+        type=in_range("--alpha", v.ALPHA_MIN, 1, hi_open=True),
         default=None,
-        help="clamp angle alpha in radians (exact model only)",
+        help=f"clamp angle alpha in radians, in [{v.ALPHA_MIN:g}, 1) (exact model only)",
     )
     p.add_argument(
         "--window",

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..validation import DALPHA_MAX, MU0_MAX
+from ..validation import ALPHA_MIN, DALPHA_MAX, MU0_MAX
 from . import print_json
 from ._args import add_truss_parameters, in_range
 
@@ -38,10 +38,10 @@ def register(subparsers) -> None:
     )
     p.add_argument(
         "--alpha",
-        type=in_range("--alpha", 0, 0.5, lo_open=True),
+        type=in_range("--alpha", ALPHA_MIN, 0.5),
         default=None,
-        help="also continue the exact finite-alpha truss at this clamp angle (radians) and "
-        "report its branch point and fold",
+        help="also continue the exact finite-alpha truss at this clamp angle (radians, in "
+        f"[{ALPHA_MIN:g}, 0.5]) and report its branch point and fold",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_main)

@@ -24,6 +24,7 @@ import numpy as np
 from .. import statics
 from ..constants import BETA, L0C, T_OSC
 from ..validation import (
+    ALPHA_MIN,
     ATOL_MIN,
     DALPHA_MAX,
     MU0_MAX,
@@ -101,7 +102,8 @@ class Experiment:
         β = 3B/(α² k l0²) in [1e-3, 1] and L0C = l0c/l0 in [0.05, 4] (dimensionless; see
         :mod:`truss.validation` for the measurements behind the ranges).
     alpha : float, optional
-        Clamp angle α in radians, in (0, 1); required by, and only by, the exact model.
+        Clamp angle α in radians, in [1e-3, 1) (:data:`~truss.validation.ALPHA_MIN`); required
+        by, and only by, the exact model.
     t_osc : float
         The time unit t_osc in natural time units, in [0.1, 1000] (the paper's 9.477).
     time_unit : {"t_osc", "natural"}
@@ -407,8 +409,10 @@ def _alpha(model: str, alpha):
         if alpha is None:
             raise ParameterError("alpha (clamp angle, radians) is required by the exact model")
         alpha = as_positive("alpha (radians)", alpha)
-        if alpha >= 1.0:
-            raise ParameterError(f"alpha must be a finite number in (0, 1) radians (got {alpha})")
+        if not ALPHA_MIN <= alpha < 1.0:
+            raise ParameterError(
+                f"alpha must be a finite number in [{ALPHA_MIN:g}, 1) radians (got {alpha})"
+            )
         return alpha
     if alpha is not None:
         raise ParameterError(
