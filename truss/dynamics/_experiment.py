@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, partial
 
 import numpy as np
 
@@ -26,7 +26,9 @@ from ..constants import BETA, L0C, T_OSC
 from ..validation import (
     ALPHA_MIN,
     ATOL_MIN,
+    BETA_RANGE,
     DALPHA_MAX,
+    L0C_RANGE,
     MU0_MAX,
     PSI_A0_MAX,
     RATE_RANGE_T_OSC,
@@ -61,6 +63,60 @@ ERROR_SAFETY: float = 2.0
 #: A window pair ends no later than this many times the protocol's stop time
 #: ``(μ0 - MU_STOP)/rate + T_STOP_EXTRA`` (natural time).
 WINDOW_MAX_UNLOADINGS: float = 10.0
+
+
+def _option(
+    help: str,
+    *,
+    check=None,
+    choices=None,
+    unit: str = "1",
+    flag: str | None = None,
+    describe: dict | None = None,
+    switch: bool = False,
+    cli: bool = True,
+) -> dict:
+    """The metadata of an :class:`Experiment` field: its unit and its command-line option,
+    from which :mod:`truss.cli` builds the option of every command taking an experiment.
+
+    Parameters
+    ----------
+    help : str
+        The option's help text; ``{default}`` stands for the command's default of the field
+        (the field's own default unless the command has another, e.g. the critical rate's
+        ``protocol = "adiabatic"``).
+    check : callable, optional
+        ``check(name, value)``: the option's allowed range, a :mod:`truss.validation` check.
+    choices : tuple of str, optional
+        The allowed values of a string field.
+    unit : str
+        The unit of the value: ``"1"`` (dimensionless), ``"rad"``, ``"natural time"``,
+        ``"time_unit"`` or ``"1/time_unit"`` (per ``time_unit``).
+    flag : str, optional
+        The option's name, ``--`` and the field's name with ``-`` for ``_`` by default.
+    describe : dict, optional
+        How the help text describes a default value (e.g. ``"linear"`` as ``"linear: the
+        paper's dyn1B/dyn2B"``).
+    switch : bool
+        A flag without a value that sets the field to False (``--no-error-estimate``).
+    cli : bool
+        False for a field that is not a command-line option.
+    """
+    return {
+        "help": help,
+        "check": check,
+        "choices": choices,
+        "unit": unit,
+        "flag": flag,
+        "describe": describe or {},
+        "switch": switch,
+        "cli": cli,
+    }
+
+
+def _in_range(lo=None, hi=None, **open_ends):
+    """``check(name, value)``: :func:`~truss.validation.as_in_range` on ``[lo, hi]``."""
+    return partial(as_in_range, lo=lo, hi=hi, **open_ends)
 
 
 @dataclass(frozen=True)
@@ -134,25 +190,157 @@ class Experiment:
     >>> faster = exp.replace(rate=0.5)
     """
 
-    rate: float | None = None
-    mu0: float = 0.35
-    dalpha: float = 0.0
-    psi_a0: float = 0.0
-    phase: float = 0.0
-    protocol: str = "rest"
-    t_ramp: float = 1.0
-    window: str | tuple = DEFAULT_WINDOW
-    model: str = "linear"
-    beta: float = BETA
-    l0c: float = L0C
-    alpha: float | None = None
-    t_osc: float = T_OSC
-    time_unit: str = "t_osc"
-    rtol: float = 1e-10
-    atol: float = 1e-12
-    method: str = "reference"
-    integrator: str = "DOP853"
-    error_estimate: bool = True
+    # Each field's metadata (_option) is its unit and its command-line option (truss.cli).
+    rate: float | None = dataclasses.field(
+        default=None,
+        metadata=_option(
+            "unloading rate |dmu/dt| > 0, per --time-unit (per t_osc by default); required "
+            "unless --experiment gives it",
+            check=as_positive,
+            unit="1/time_unit",
+        ),
+    )
+    mu0: float = dataclasses.field(
+        default=0.35,
+        metadata=_option(
+            f"initial end-shortening, > mu_c and <= {MU0_MAX:g} (default {{default}})",
+            check=_in_range(None, MU0_MAX),
+        ),
+    )
+    dalpha: float = dataclasses.field(
+        default=0.0,
+        metadata=_option(
+            "imperfection dalpha = delta alpha / alpha, "
+            f"|dalpha| <= {DALPHA_MAX:g} (default {{default}})",
+            check=_in_range(-DALPHA_MAX, DALPHA_MAX),
+        ),
+    )
+    psi_a0: float = dataclasses.field(
+        default=0.0,
+        metadata=_option(
+            f"precursor amplitude psi_A^0 in [0, {PSI_A0_MAX:g}] (default {{default}})",
+            check=_in_range(0.0, PSI_A0_MAX),
+        ),
+    )
+    phase: float = dataclasses.field(
+        default=0.0,
+        metadata=_option(
+            "precursor phase in radians (default {default})", check=as_finite, unit="rad"
+        ),
+    )
+    protocol: str = dataclasses.field(
+        default="rest",
+        metadata=_option(
+            "start protocol (default {default})",
+            choices=PROTOCOLS,
+            describe={
+                "slow-manifold": "slow-manifold (no start-up oscillation to first order in the "
+                "rate)",
+                "adiabatic": "adiabatic (the protocol-free start: no start-up oscillation)",
+            },
+        ),
+    )
+    t_ramp: float = dataclasses.field(
+        default=1.0,
+        metadata=_option(
+            "ramp duration for --protocol ramp, in --time-unit (default {default})",
+            check=as_positive,
+            unit="time_unit",
+        ),
+    )
+    window: str | tuple = dataclasses.field(
+        default=DEFAULT_WINDOW,
+        metadata=_option(
+            "window of max |psi_A| (default {default}; unstable-region: to mu = b1/b2, after "
+            "which f > 0; to-zero: to mu = 0; to-snap; through-snap: to t_snap + one t_osc)",
+            choices=WINDOWS,
+            unit="time_unit",
+            describe={
+                "first-stroke": "first-stroke: to the first maximum of psi_S after the snap, "
+                "the end of the snap stroke"
+            },
+        ),
+    )
+    model: str = dataclasses.field(
+        default="linear",
+        metadata=_option(
+            "model level (default {default})",
+            choices=statics.MODELS,
+            describe={"linear": "linear: the paper's dyn1B/dyn2B"},
+        ),
+    )
+    beta: float = dataclasses.field(
+        default=BETA,
+        metadata=_option(
+            f"beta, in [{BETA_RANGE[0]:g}, {BETA_RANGE[1]:g}] (default {{default}})",
+            check=as_beta,
+        ),
+    )
+    l0c: float = dataclasses.field(
+        default=L0C,
+        metadata=_option(
+            f"L0C, in [{L0C_RANGE[0]:g}, {L0C_RANGE[1]:g}] (default {{default}})", check=as_l0c
+        ),
+    )
+    alpha: float | None = dataclasses.field(
+        default=None,
+        metadata=_option(
+            f"clamp angle alpha in radians, in [{ALPHA_MIN:g}, 1) (exact model only)",
+            check=_in_range(ALPHA_MIN, 1.0, hi_open=True),
+            unit="rad",
+        ),
+    )
+    t_osc: float = dataclasses.field(
+        default=T_OSC,
+        metadata=_option(
+            "the time unit t_osc in natural time units, "
+            f"in [{T_OSC_RANGE[0]:g}, {T_OSC_RANGE[1]:g}] (default {{default}})",
+            check=partial(as_positive_in_range, lo=T_OSC_RANGE[0], hi=T_OSC_RANGE[1]),
+            unit="natural time",
+        ),
+    )
+    time_unit: str = dataclasses.field(
+        default="t_osc",
+        metadata=_option("unit of rates and times (default {default})", choices=TIME_UNITS),
+    )
+    rtol: float = dataclasses.field(
+        default=1e-10,
+        metadata=_option(
+            "relative tolerance of DOP853, in [1e-14, 1e-2] (default {default})",
+            check=_in_range(1e-14, 1e-2),
+        ),
+    )
+    atol: float = dataclasses.field(
+        default=1e-12,
+        metadata=_option(
+            f"absolute tolerance, in [{ATOL_MIN:g}, 1e-2] (default {{default}})",
+            check=_in_range(ATOL_MIN, 1e-2),
+        ),
+    )
+    method: str = dataclasses.field(
+        default="reference",
+        metadata=_option(
+            "SciPy reference path or the compiled fast path (default {default})", choices=METHODS
+        ),
+    )
+    integrator: str = dataclasses.field(
+        default="DOP853",
+        metadata=_option(
+            "solve_ivp method of the reference path (default {default})",
+            choices=INTEGRATORS,
+            cli=False,
+        ),
+    )
+    error_estimate: bool = dataclasses.field(
+        default=True,
+        metadata=_option(
+            "do not estimate the integration errors (by default every value comes with "
+            "<name>_error = 2 |value(tol) - value(tol/100)| from a second run at hundredfold "
+            "tighter tolerances)",
+            flag="--no-error-estimate",
+            switch=True,
+        ),
+    )
 
     def __post_init__(self):
         for name, value in _validated(self).items():
@@ -368,7 +556,20 @@ def _validated(e: Experiment) -> dict:
     if not isinstance(e.error_estimate, bool | np.bool_):
         raise ParameterError(f"error_estimate must be True or False (got {e.error_estimate!r})")
     v["error_estimate"] = bool(e.error_estimate)
+    for f in dataclasses.fields(e):  # a field without a check above: its metadata's
+        if f.name not in v:
+            v[f.name] = _by_metadata(f, getattr(e, f.name))
     return v
+
+
+def _by_metadata(f: dataclasses.Field, value):
+    """``value`` checked by the field's metadata (its ``check`` or its ``choices``)."""
+    m = f.metadata
+    if m.get("choices") is not None:
+        return as_choice(f.name, value, m["choices"])
+    if m.get("check") is not None and value is not None:
+        return m["check"](f.name, value)
+    return value
 
 
 def _rate(rate, unit: str, t_osc_in_unit: float) -> float:
