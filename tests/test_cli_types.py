@@ -49,6 +49,7 @@ def test_a_string_is_not_a_number_in_the_api():
 )
 def test_experiment_files_refuse_strings(tmp_path, monkeypatch, capsys, name, text, key):
     monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr("truss.cli._simulate.simulate", _fail)
     (tmp_path / name).write_text(text)
     assert _status(["simulate", "--experiment", name, "--json"]) == 2
     out = capsys.readouterr()

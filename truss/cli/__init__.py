@@ -2,6 +2,10 @@
 
 Each sub-command lives in its own private module ``truss.cli._<name>`` exposing
 ``register(subparsers)``; registration imports nothing heavy, so ``vmtruss --help`` is fast.
+The options of the unloading experiment are declared once, by the fields of
+:class:`truss.Experiment` (:mod:`truss.cli._options`); every value is checked when the command
+line is parsed or, for what needs the whole command line (a sweep's grid, output paths), before
+anything is computed.
 
 No command shows a traceback unless ``--debug`` is given (before or after the sub-command):
 
@@ -27,6 +31,8 @@ import math
 import os
 import sys
 
+from .. import __version__
+from ..validation import ParameterError
 from ._args import ArgumentParser, UserError
 
 __all__ = ["main", "build_parser", "UserError", "OutputError", "print_json", "check_finite"]
@@ -101,8 +107,6 @@ def build_parser() -> ArgumentParser:
         epilog="Errors are one line on stderr (status 2 for bad input, 1 for an internal "
         "error); --debug, before or after COMMAND, shows the traceback instead.",
     )
-    from .. import __version__
-
     parser.add_argument("--version", action="version", version=f"vmtruss {__version__}")
     parser.add_argument("--debug", action="store_true", default=False, help=_DEBUG_HELP)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=ArgumentParser)
@@ -151,8 +155,6 @@ def main(argv: list[str] | None = None) -> int:
     command = "(startup)"
     debug = _wants_debug(argv)
     try:
-        from ..validation import ParameterError
-
         parser = build_parser()
         args = parser.parse_args(argv)
         debug = bool(getattr(args, "debug", False))

@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
-from ..constants import BETA, L0C
-from ..dynamics import PROTOCOLS
+import math
+
 from ..validation import MU0_MAX, TAU_I_MAX
 from . import print_json
-from ._args import beta_type, finite, in_range, int_in_range, l0c_type, positive
+from ._args import UserError, add_json, finite, in_range, int_in_range, positive
+from ._options import add_experiment_options
 
 __all__ = ["register"]
+
+#: The result is confirmed at this many more digits than --digits.
+CONFIRM_DIGITS = 10
 
 
 def register(subparsers) -> None:
@@ -29,7 +33,9 @@ def register(subparsers) -> None:
         required=True,
         help=f"start time -tau_i, in (0, {TAU_I_MAX:g}]",
     )
-    p.add_argument("--gamma", type=finite("--gamma"), default=0.0, help="gamma = psi_A0/dalpha")
+    p.add_argument(
+        "--gamma", type=finite("--gamma"), default=0.0, help="gamma = psi_A0/dalpha (default 0)"
+    )
     p.add_argument(
         "--c",
         type=positive("--c"),
@@ -43,21 +49,36 @@ def register(subparsers) -> None:
         help="where c comes from: the truss's critical trajectory (default) or the paper's "
         "printed 0.385 (comparison only)",
     )
-    p.add_argument(
-        "--protocol",
-        choices=PROTOCOLS,
-        default="adiabatic",
-        help="start protocol of the truss's critical trajectory (default adiabatic: the "
-        "protocol-free critical rate)",
+    _add_truss_options(p)
+    _add_solution_options(p)
+    add_json(p)
+    p.set_defaults(func=_run)
+
+
+def _add_truss_options(p) -> None:
+    """The truss whose critical trajectory gives c (``--source truss``)."""
+    add_experiment_options(
+        p,
+        ("protocol", "mu0", "beta", "l0c"),
+        defaults={"protocol": "adiabatic"},
+        concrete=True,
+        overrides={
+            "protocol": {
+                "help": "start protocol of the truss's critical trajectory (default adiabatic: "
+                "the protocol-free critical rate)"
+            },
+            "mu0": {
+                "type": in_range("--mu0", 0.0, MU0_MAX, lo_open=True),
+                "help": "truss initial mu (default {default})",
+            },
+            "beta": {"help": "truss beta, in [0.001, 1] (default {default})"},
+            "l0c": {"help": "truss L0C, in [0.05, 4] (default {default})"},
+        },
     )
-    p.add_argument(
-        "--mu0",
-        type=in_range("--mu0", 0.0, MU0_MAX, lo_open=True),
-        default=0.35,
-        help="truss initial mu",
-    )
-    p.add_argument("--beta", type=beta_type(), default=BETA, help="truss beta, in [0.001, 1]")
-    p.add_argument("--l0c", type=l0c_type(), default=L0C, help="truss L0C, in [0.05, 4]")
+
+
+def _add_solution_options(p) -> None:
+    """The closed-form solution: its initial data, precision, window and basis."""
     p.add_argument(
         "--convention",
         choices=("consistent", "printed", "slow"),
@@ -69,7 +90,7 @@ def register(subparsers) -> None:
         "--digits",
         type=int_in_range("--digits", 15, 1000),
         default=20,
-        help="target decimal digits (>= 15, float64's precision)",
+        help="target decimal digits, >= 15 (float64's precision; default 20)",
     )
     p.add_argument(
         "--tau-end",
@@ -89,51 +110,74 @@ def register(subparsers) -> None:
         help="homogeneous basis: parabolic cylinder D_{-1/2}((+-1+i) tau) (default, Appendix A) "
         "or the equivalent, faster real 0F1 basis",
     )
-    p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.set_defaults(func=_run)
 
 
 def _run(args) -> int:
-    import math
+    """Solve the critical equation, find and confirm its maxima, and print them."""
+    # asymptotics loads mpmath: only when the command runs
+    from asymptotics import CriticalSolution
 
-    from asymptotics import CriticalEquation, CriticalSolution, phase_optimal_max, temporal_max
-
-    from ._args import UserError
-
-    if args.c is not None:
-        eq = CriticalEquation(c=args.c, source="explicit")
-    elif args.source == "paper":
-        eq = CriticalEquation.paper()
-    else:
-        try:
-            eq = CriticalEquation.from_truss(
-                beta=args.beta, l0c=args.l0c, protocol=args.protocol, mu0=args.mu0
-            )
-        except RuntimeError as exc:
-            raise UserError(f"{exc} (use --c or --source paper)") from None
+    eq = _equation(args)
     if not args.tau_end > -args.tau_i:
         raise UserError(f"--tau-end must be > -tau_i = {-args.tau_i:g} (got {args.tau_end:g})")
-    tau_i = args.tau_i
-    if args.phase_optimal:
-        tau_i, _ = phase_optimal_max(
-            eq.c,
-            args.gamma,
-            args.tau_i,
-            convention=args.convention,
-            digits=args.digits,
-            tau_end=args.tau_end,
-            basis=args.basis,
-        )
-    sol = CriticalSolution(
-        eq.c, tau_i, convention=args.convention, digits=args.digits, basis=args.basis
+    tau_i = _start(args, eq)
+    sol, hi = (
+        CriticalSolution(eq.c, tau_i, convention=args.convention, digits=d, basis=args.basis)
+        for d in (args.digits, args.digits + CONFIRM_DIGITS)
     )
+    out = _maxima(args, eq, tau_i, sol, hi)
+    for k, x in out.items():
+        if isinstance(x, float) and not math.isfinite(x):
+            raise ArithmeticError(f"{k} is not finite")
+    if args.json:
+        print_json(out)
+    else:
+        for k, x in out.items():
+            print(f"{k:>20s}: {x:.12g}" if isinstance(x, float) else f"{k:>20s}: {x}")
+    return 0
+
+
+def _equation(args):
+    """The critical equation of ``--c``, ``--source paper`` or the truss's trajectory."""
+    from asymptotics import CriticalEquation  # loads mpmath
+
+    if args.c is not None:
+        return CriticalEquation(c=args.c, source="explicit")
+    if args.source == "paper":
+        return CriticalEquation.paper()
+    try:
+        return CriticalEquation.from_truss(
+            beta=args.beta, l0c=args.l0c, protocol=args.protocol, mu0=args.mu0
+        )
+    except RuntimeError as exc:
+        raise UserError(f"{exc} (use --c or --source paper)") from None
+
+
+def _start(args, eq) -> float:
+    """τ_i: ``--tau-i``, or with ``--phase-optimal`` the start of the largest maximum."""
+    from asymptotics import phase_optimal_max  # loads mpmath
+
+    if not args.phase_optimal:
+        return args.tau_i
+    tau_i, _ = phase_optimal_max(
+        eq.c,
+        args.gamma,
+        args.tau_i,
+        convention=args.convention,
+        digits=args.digits,
+        tau_end=args.tau_end,
+        basis=args.basis,
+    )
+    return tau_i
+
+
+def _maxima(args, eq, tau_i, sol, hi) -> dict:
+    """The maxima of φ_δα̂, |φ_osc| and ψ, confirmed at the higher precision of ``hi``."""
+    from asymptotics import temporal_max  # loads mpmath
+
     da = temporal_max(sol, "phi_da", tau_end=args.tau_end)
     osc = temporal_max(sol, "phi_osc", tau_end=args.tau_end, absolute=True)
     psi = temporal_max(sol, "psi", gamma=args.gamma, tau_end=args.tau_end)
-    # confirmation at a second precision (digits + 10): the maxima's values must agree
-    hi = CriticalSolution(
-        eq.c, tau_i, convention=args.convention, digits=args.digits + 10, basis=args.basis
-    )
     pairs = [
         (sol.phi_da(da.tau), hi.phi_da(da.tau)),
         (sol.phi_osc(osc.tau), hi.phi_osc(osc.tau)),
@@ -142,7 +186,8 @@ def _run(args) -> int:
     discrepancy = max(float(abs(a - b)) / max(1.0, float(abs(b))) for a, b in pairs)
     if not discrepancy <= 10.0 ** (-args.digits):
         raise ArithmeticError(
-            f"results at {args.digits} and {args.digits + 10} digits differ by {discrepancy:.3g}"
+            f"results at {args.digits} and {args.digits + CONFIRM_DIGITS} digits differ by "
+            f"{discrepancy:.3g}"
         )
     out = {
         "tau_i": tau_i,
@@ -173,15 +218,5 @@ def _run(args) -> int:
     if eq.c_error is not None:
         out["c_error"] = eq.c_error
     if eq.kappa is not None:
-        out["kappa"] = eq.kappa
-        out["time_scale"] = eq.time_scale
-        out["time_unit"] = eq.time_unit
-    for k, v in out.items():
-        if isinstance(v, float) and not math.isfinite(v):
-            raise ArithmeticError(f"{k} is not finite")
-    if args.json:
-        print_json(out)
-    else:
-        for k, v in out.items():
-            print(f"{k:>20s}: {v:.12g}" if isinstance(v, float) else f"{k:>20s}: {v}")
-    return 0
+        out.update(kappa=eq.kappa, time_scale=eq.time_scale, time_unit=eq.time_unit)
+    return out

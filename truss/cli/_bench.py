@@ -5,8 +5,14 @@ from __future__ import annotations
 import pathlib
 import sys
 
+from ..engine import PATHS, measure_work_precision
+from ..engine._data import provenance
+from . import print_json
+from ._args import UserError, add_json
+
 
 def register(subparsers) -> None:
+    """Add the ``bench`` sub-command."""
     p = subparsers.add_parser(
         "bench",
         help="measure time per run against error for every path (work-precision)",
@@ -20,26 +26,24 @@ def register(subparsers) -> None:
     p.add_argument(
         "--paths",
         default=None,
-        help="comma-separated paths to measure (default: all): "
-        "compiled-DOP853, scipy-RK45, scipy-DOP853, scipy-LSODA, scipy-Radau, "
-        "asymptotic-closed-form, asymptotic-ode, rod",
+        help=f"comma-separated paths to measure (default: all): {', '.join(PATHS)}",
     )
-    p.add_argument("--json", action="store_true", help="print {'rows': [...]} as JSON")
+    add_json(p, "print {'rows': [...]} as JSON")
     p.add_argument(
-        "--plot", type=pathlib.Path, default=None, help="write the log-log plot to this PNG file"
+        "--plot",
+        default=None,
+        type=pathlib.Path,
+        help="write the log-log plot to this PNG file",
     )
     p.set_defaults(func=_main)
 
 
 def _main(args) -> int:
-    from ..engine import measure_work_precision
-    from ..engine._data import provenance
-
+    """Measure the rows, write the plot and print the table."""
     paths = None if args.paths is None else [s.strip() for s in args.paths.split(",") if s]
-    if args.plot is not None and not args.plot.parent.is_dir():
-        from ._args import UserError
-
-        raise UserError(f"--plot: the folder {args.plot.parent} does not exist")
+    plot = args.plot
+    if plot is not None and not plot.parent.is_dir():
+        raise UserError(f"--plot: the folder {plot.parent} does not exist")
 
     def progress(row):
         if not args.json:
@@ -51,13 +55,11 @@ def _main(args) -> int:
             )
 
     rows = measure_work_precision(quick=args.quick, paths=paths, progress=progress)
-    if args.plot is not None:
-        from ..report.bench import work_precision_figure
+    if plot is not None:
+        from ..report.bench import work_precision_figure  # loads matplotlib
 
-        work_precision_figure([r.as_dict() for r in rows], args.plot)
+        work_precision_figure([r.as_dict() for r in rows], plot)
     if args.json:
-        from . import print_json
-
         print_json({"rows": [r.as_dict() for r in rows], "provenance": provenance()})
         return 0
     print(f"{'path':24s} {'model':12s} {'tolerance':>10s} {'error':>10s} {'seconds':>10s}")

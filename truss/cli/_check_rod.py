@@ -2,16 +2,18 @@
 
 from __future__ import annotations
 
+import argparse
+
 from ..constants import T_STAR
+from ..dynamics import Experiment
 from . import print_json
-from ._args import UserError, in_range, int_in_range, positive
+from ._args import UserError, add_json, in_range, int_in_range, positive
 
 __all__ = ["register"]
 
 
 def _rates(text: str):
-    import argparse
-
+    """A comma-separated list of rates > 0."""
     try:
         vals = [float(x) for x in text.split(",") if x.strip()]
     except ValueError:
@@ -26,6 +28,7 @@ def _rates(text: str):
 
 
 def register(subparsers) -> None:
+    """Add the ``check-rod`` sub-command."""
     p = subparsers.add_parser(
         "check-rod",
         help="compare the truss with the discrete-elastic-rod arch in matched scenarios",
@@ -39,6 +42,14 @@ def register(subparsers) -> None:
         "the linear, quartic and exact truss against the rod like for like (snap-stroke window; "
         "rod numbers with their time-step + mesh error). JSON keys calibration and validity.",
     )
+    _add_rod_options(p)
+    _add_comparison_options(p)
+    add_json(p)
+    p.set_defaults(func=_main)
+
+
+def _add_rod_options(p) -> None:
+    """The rod of the matched scenarios."""
     p.add_argument(
         "--alpha",
         type=in_range("--alpha", 0, 1.5707963, lo_open=True, hi_open=True),
@@ -46,7 +57,10 @@ def register(subparsers) -> None:
         help="rod clamp angle (rad; default 0.1)",
     )
     p.add_argument(
-        "--nodes", type=int_in_range("--nodes", 5, 100001), default=61, help="rod nodes (odd; 61)"
+        "--nodes",
+        type=int_in_range("--nodes", 5, 100001),
+        default=61,
+        help="rod nodes (odd; default 61)",
     )
     p.add_argument(
         "--dt", type=positive("--dt"), default=0.005, help="rod time step (t*; default 0.005)"
@@ -83,7 +97,16 @@ def register(subparsers) -> None:
         help="rod window of theta_max (default snap: up to the first maximum of h after the "
         "snap; the truss uses through-snap unless to-snap is chosen)",
     )
-    p.add_argument("--model", choices=("linear", "quartic"), default="linear", help="truss model")
+
+
+def _add_comparison_options(p) -> None:
+    """The truss and the calibrated comparison."""
+    p.add_argument(
+        "--model",
+        choices=("linear", "quartic"),
+        default="linear",
+        help="truss model (default linear)",
+    )
     p.add_argument(
         "--time-unit-mode",
         choices=("antisymmetric", "symmetric"),
@@ -97,17 +120,16 @@ def register(subparsers) -> None:
         default=(0.1, 0.5),
         help="rates of the calibrated validity map, per period of that mode (default 0.1,0.5)",
     )
-    p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.set_defaults(func=_main)
 
 
 def _fmt(v):
+    """A number in four digits, or "-"."""
     return "-" if v is None else f"{v:.4g}"
 
 
 def _main(args) -> int:
-    from ..dynamics import Experiment
-    from ..rod import RodSolverError, check
+    """Run the matched scenarios and the calibrated comparison, and print them."""
+    from ..rod import RodSolverError, check  # loads mpmath: only when run
 
     try:
         out = check(
@@ -171,6 +193,7 @@ def _main(args) -> int:
 
 
 def _print_calibrated(out) -> None:
+    """The calibration and the validity rows."""
     c = out["calibration"]
     print(
         f"calibrated truss (rod mesh {c['nodes'][0]}/{c['nodes'][1]} nodes, Richardson): "

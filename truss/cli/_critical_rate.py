@@ -2,17 +2,32 @@
 
 from __future__ import annotations
 
+import argparse
+
+from ..dynamics import CRITICAL_DEFAULTS, critical_rate
+from ..validation import NumberText, ParameterError, as_positive
 from . import print_json
-from ._args import (
-    add_experiment_file,
-    add_start_options,
-    add_truss_parameters,
-    experiment_from_args,
-    in_range,
+from ._args import add_experiment_file, add_json, in_range
+from ._options import add_experiment_options, experiment_from_args
+
+#: Experiment fields without a meaning for the critical rate of the perfect truss (the rate is
+#: the result; the atol follows --rtol).
+NOT_OPTIONS = (
+    "rate",
+    "dalpha",
+    "psi_a0",
+    "phase",
+    "window",
+    "model",
+    "alpha",
+    "atol",
+    "method",
+    "error_estimate",
 )
 
 
 def register(subparsers) -> None:
+    """Add the ``critical-rate`` sub-command."""
     p = subparsers.add_parser(
         "critical-rate",
         help="critical unloading rate |mu'|_c where min f just touches zero; kappa and c",
@@ -22,21 +37,21 @@ def register(subparsers) -> None:
         "--time-unit: 't_osc' (per t_osc and per t_osc^2, the paper's unit, default) or "
         "'natural' (per natural time t^ = alpha sqrt(k/m) t); both are in the JSON output.",
     )
-    add_start_options(p, protocol="adiabatic")
-    add_truss_parameters(p)
-    p.add_argument(
-        "--time-unit",
-        choices=("t_osc", "natural"),
-        default=None,
-        help="unit of the reported rate (per t_osc or per natural time), kappa and "
-        "t_star (default t_osc)",
-    )
-    p.add_argument(
-        "--rtol",
-        type=in_range("--rtol", 0, 1e-6, lo_open=True),
-        default=None,
-        help="integrator relative tolerance (default 1e-12; the absolute tolerance is 1e-2 "
-        "times it)",
+    add_experiment_options(
+        p,
+        exclude=NOT_OPTIONS,
+        defaults=CRITICAL_DEFAULTS,
+        overrides={
+            "time_unit": {
+                "help": "unit of the reported rate (per t_osc or per natural time), kappa and "
+                "t_star (default {default})"
+            },
+            "rtol": {
+                "type": in_range("--rtol", 0, 1e-6, lo_open=True),
+                "help": "integrator relative tolerance, in (0, 1e-6] (default {default}; the "
+                "absolute tolerance is 1e-2 times it)",
+            },
+        },
     )
     p.add_argument(
         "--rate-range",
@@ -47,15 +62,12 @@ def register(subparsers) -> None:
         "min f in it is reported (rate_c_all), rate_c is the lowest",
     )
     add_experiment_file(p)
-    p.add_argument("--json", action="store_true", help="print one JSON object")
+    add_json(p)
     p.set_defaults(func=_main)
 
 
 def _rate_range(text: str):
-    import argparse
-
-    from ..validation import NumberText, ParameterError, as_positive
-
+    """``LO,HI`` with 0 < LO < HI."""
     parts = text.split(",")
     try:
         if len(parts) != 2:
@@ -69,8 +81,7 @@ def _rate_range(text: str):
 
 
 def _main(args) -> int:
-    from ..dynamics import CRITICAL_DEFAULTS, critical_rate
-
+    """Find the critical rate and print it."""
     exp = experiment_from_args(args, CRITICAL_DEFAULTS)
     if args.rtol is not None:
         exp = exp.replace(atol=args.rtol * 1e-2)

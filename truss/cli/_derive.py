@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
-from ..constants import BETA, L0C
+from ..codegen import load_coefficients
 from . import print_json
-from ._args import beta_type, l0c_type
+from ._args import add_json
+from ._options import add_experiment_options
 
 _KEYS = ("a0", "a1", "a2", "a3", "a4", "b1", "b2", "b3", "b4")
 
 
 def register(subparsers) -> None:
+    """Add the ``derive`` sub-command."""
     p = subparsers.add_parser(
         "derive",
         help="print the coefficients a0..a4, b1..b4 of the reduced truss energy",
@@ -19,29 +21,28 @@ def register(subparsers) -> None:
         "k l0^2 alpha^4; psi_A = (theta_L - theta_R)/alpha), as exact expressions in beta and "
         "L0C and as numbers.",
     )
-    p.add_argument(
-        "--beta",
-        type=beta_type(),
-        default=BETA,
-        help="bending stiffness beta = 3B/(alpha^2 k l0^2), in [0.001, 1] (default: %(default)s)",
-    )
-    p.add_argument(
-        "--l0c",
-        type=l0c_type(),
-        default=L0C,
-        help="length ratio L0C = l0c/l0, in [0.05, 4] (default: %(default)s)",
+    add_experiment_options(
+        p,
+        ("beta", "l0c"),
+        concrete=True,
+        overrides={
+            "beta": {
+                "help": "bending stiffness beta = 3B/(alpha^2 k l0^2), in [0.001, 1] "
+                "(default {default})"
+            },
+            "l0c": {"help": "length ratio L0C = l0c/l0, in [0.05, 4] (default {default})"},
+        },
     )
     out = p.add_mutually_exclusive_group()
     out.add_argument(
         "--latex", action="store_true", help="print the reduced energy and equations in LaTeX"
     )
-    out.add_argument("--json", action="store_true", help="print one JSON object")
+    add_json(out)
     p.set_defaults(func=_main)
 
 
 def _main(args) -> int:
-    from ..codegen import load_coefficients
-
+    """Print the coefficients (or the LaTeX of the energy and the equations)."""
     gen = load_coefficients()
     values = gen.coefficients(args.beta, args.l0c)
     symbolic = dict(gen.SYMBOLIC)
@@ -71,9 +72,10 @@ def _main(args) -> int:
 
 
 def _latex() -> str:
-    import sympy as sp
+    """The reduced energy, the slaved widths and the equations of motion in LaTeX."""
+    import sympy as sp  # heavy: only for --latex
 
-    from ..symbolic import (
+    from ..symbolic import (  # imports sympy
         coefficients,
         equations_of_motion,
         paper_form,

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 from . import print_json
-from ._args import UserError, finite, in_range, int_in_range, nonnegative, positive
+from ._args import UserError, add_json
+from ._rod_options import add_rod_options
 
 __all__ = ["register"]
 
 
 def register(subparsers) -> None:
+    """Add the ``rod`` sub-command."""
     p = subparsers.add_parser(
         "rod",
         help="run one snapping-arch experiment with the discrete-elastic-rod solver",
@@ -17,91 +19,14 @@ def register(subparsers) -> None:
         "in units of t*, angles in rad, the body force in B/L^3. Prints theta_max, theta_osc, the "
         "amplification theta_max/theta_osc, the growth theta_max/delta_alpha and the snap mu.",
     )
-    p.add_argument(
-        "--alpha",
-        type=in_range("--alpha", 0, 1.5707963, lo_open=True, hi_open=True),
-        default=0.1,
-        help="mean clamp angle (rad; default 0.1)",
-    )
-    p.add_argument(
-        "--dalpha", type=finite("--dalpha"), default=0.0, help="imperfection δα/α (default 0)"
-    )
-    p.add_argument(
-        "--nodes",
-        type=int_in_range("--nodes", 5, 100001),
-        default=101,
-        help="odd number of nodes (default 101)",
-    )
-    p.add_argument(
-        "--extensibility",
-        type=positive("--extensibility"),
-        default=1e-7,
-        help="B/(EA L^2) (default 1e-7)",
-    )
-    p.add_argument(
-        "--mu0", type=finite("--mu0"), default=0.35, help="initial end-shortening (default 0.35)"
-    )
-    p.add_argument(
-        "--rate", type=positive("--rate"), default=0.1, help="|dmu/dt| per t* (default 0.1)"
-    )
-    p.add_argument(
-        "--loading",
-        choices=("symmetric", "one-end"),
-        default="symmetric",
-        help="both ends at half speed (default) or the right end only",
-    )
-    p.add_argument(
-        "--t-ramp", type=nonnegative("--t-ramp"), default=0.0, help="smooth start over t_ramp (t*)"
-    )
-    p.add_argument(
-        "--force",
-        type=finite("--force"),
-        default=0.0,
-        help="horizontal body force per unit length (B/L^3) of the precursor pulse",
-    )
-    p.add_argument(
-        "--force-start",
-        type=nonnegative("--force-start"),
-        default=0.0,
-        help="start of the pulse (t*; default 0)",
-    )
-    p.add_argument(
-        "--t-hold",
-        type=nonnegative("--t-hold"),
-        default=0.0,
-        help="ends held at mu0 for this long before the unloading starts (t*; default 0; with a "
-        "pulse, the hold after it sets the precursor's phase)",
-    )
-    p.add_argument(
-        "--force-duration",
-        type=nonnegative("--force-duration"),
-        default=0.05,
-        help="pulse duration (t*; default 0.05)",
-    )
-    p.add_argument(
-        "--damping", type=nonnegative("--damping"), default=0.0, help="viscous damping rate (1/t*)"
-    )
-    p.add_argument("--scheme", choices=("newmark", "implicit-euler"), default="newmark")
-    p.add_argument("--dt", type=finite("--dt"), default=0.005, help="time step (t*; default 0.005)")
-    p.add_argument("--window", choices=("to-snap", "snap", "through-snap"), default="through-snap")
-    p.add_argument(
-        "--accuracy",
-        type=in_range("--accuracy", 0, 0.5, lo_open=True),
-        default=None,
-        help="requested relative accuracy of theta_max in time, in (0, 0.5]: step doubling from "
-        "--dt (Richardson estimate, at most 6 halvings); the estimate is printed",
-    )
-    p.add_argument(
-        "--mesh-error",
-        action="store_true",
-        help="also estimate the mesh error (Richardson on half as many edges)",
-    )
-    p.add_argument("--json", action="store_true", help="print one JSON object")
+    add_rod_options(p)
+    add_json(p)
     p.set_defaults(func=_main)
 
 
 def _main(args) -> int:
-    from ..rod import ArchSpec, Protocol, RodSolverError, run
+    """Run the experiment and print its summary."""
+    from ..rod import ArchSpec, Protocol, RodSolverError, run  # loads mpmath: only when run
 
     arch = ArchSpec(
         alpha=args.alpha, dalpha=args.dalpha, n_nodes=args.nodes, extensibility=args.extensibility
@@ -121,7 +46,7 @@ def _main(args) -> int:
         window=args.window,
     )
     try:
-        res = run(arch, proto, accuracy=args.accuracy, mesh_error=args.mesh_error)
+        res = run(arch, proto, accuracy=args.accuracy, mesh_error=bool(args.mesh_error))
     except RodSolverError as exc:
         raise UserError(str(exc)) from None
     s = res.summary()

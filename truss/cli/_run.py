@@ -5,8 +5,14 @@ from __future__ import annotations
 import pathlib
 import sys
 
+from ..scenes import load_scene
+from . import print_json
+from ._args import add_json
+from ._paths import add_out
+
 
 def register(subparsers) -> None:
+    """Add the ``run`` sub-command."""
     p = subparsers.add_parser(
         "run",
         help="run the main job on a scene (default: the shipped default scene)",
@@ -19,26 +25,23 @@ def register(subparsers) -> None:
         "scene",
         nargs="?",
         default="default",
-        help="a shipped scene name or the path of a TOML scene file (default: %(default)s)",
+        help="a shipped scene name or the path of a TOML scene file (default: the shipped "
+        "scene 'default')",
     )
-    p.add_argument(
-        "--out",
+    add_out(
+        p,
+        "results folder (default: results/<scene name> in the current directory)",
         type=pathlib.Path,
-        default=None,
-        help="results folder (default: results/<scene name> in the current directory)",
     )
     p.add_argument("--quiet", action="store_true", help="print only the results folder")
-    p.add_argument(
-        "--json",
-        action="store_true",
-        help="print the summary (summary.json, with the engine's choices) instead of the folder",
-    )
+    add_json(p, "print the summary (summary.json, with the engine's choices) instead of the folder")
     p.set_defaults(func=_main)
 
 
 def _main(args) -> int:
+    """Run the scene and print the results folder (or the summary)."""
+    # truss.job renders figures: it loads matplotlib, so only when the command runs
     from ..job import run_scene
-    from ..scenes import load_scene
 
     scene = load_scene(args.scene)
     outdir = args.out if args.out is not None else pathlib.Path("results") / scene.name
@@ -49,8 +52,6 @@ def _main(args) -> int:
 
     summary = run_scene(scene, outdir, progress=progress)
     if args.json:
-        from . import print_json
-
         print_json({**summary, "results": str(pathlib.Path(outdir).resolve())})
         return 0
     if not args.quiet:

@@ -2,24 +2,19 @@
 
 from __future__ import annotations
 
-from ..validation import DALPHA_MAX, PSI_A0_MAX
+import sys
+
+from ..dynamics import phase_envelope, simulate
 from . import print_json
-from ._args import (
-    add_experiment_file,
-    add_model_options,
-    add_start_options,
-    add_time_unit,
-    add_tolerances,
-    add_truss_parameters,
-    experiment_from_args,
-    finite,
-    in_range,
-    nonnegative,
-    positive,
-)
+from ._args import UserError, add_experiment_file, add_json, in_range, nonnegative
+from ._options import add_experiment_options, experiment_from_args
+
+#: The help of ``--time-unit`` of the commands that run experiments.
+TIME_UNIT_HELP = "unit of --rate, --t-ramp and output times (default {default})"
 
 
 def register(subparsers) -> None:
+    """Add the ``simulate`` sub-command."""
     p = subparsers.add_parser(
         "simulate",
         help="integrate one unloading experiment (max |psi_A|, amplification, growth, t_snap)",
@@ -28,25 +23,10 @@ def register(subparsers) -> None:
         "of --time-unit: 't_osc' (the paper's time t~ = t^/t_osc, default) or 'natural' "
         "(t^ = alpha sqrt(k/m) t).",
     )
-    p.add_argument(
-        "--rate",
-        type=positive("--rate"),
-        default=None,
-        help="unloading rate |dmu/dt| > 0, per --time-unit (per t_osc by default); required "
-        "unless --experiment gives it",
-    )
-    p.add_argument(
-        "--dalpha",
-        type=in_range("--dalpha", -DALPHA_MAX, DALPHA_MAX),
-        default=None,
-        help=f"imperfection dalpha = delta alpha / alpha, |dalpha| <= {DALPHA_MAX:g} (default 0)",
-    )
-    p.add_argument(
-        "--psi-a0",
-        type=in_range("--psi-a0", 0.0, PSI_A0_MAX),
-        default=None,
-        help=f"precursor amplitude psi_A^0 in [0, {PSI_A0_MAX:g}] (default 0; exclusive with "
-        "--gamma)",
+    add_experiment_options(
+        p,
+        notes={"psi_a0": "exclusive with --gamma"},
+        overrides={"time_unit": {"help": TIME_UNIT_HELP}},
     )
     p.add_argument(
         "--gamma",
@@ -55,46 +35,14 @@ def register(subparsers) -> None:
         help="precursor amplitude relative to the imperfection, psi_A^0 = gamma dalpha",
     )
     p.add_argument(
-        "--phase",
-        type=finite("--phase"),
-        default=None,
-        help="precursor phase in radians (default 0)",
-    )
-    p.add_argument(
         "--nphase",
         type=in_range("--nphase", 0, 4096),
         default=0,
-        help="if > 0: also the phase envelope over this many phases",
+        help="if > 0: also the phase envelope over this many phases (default 0: none)",
     )
-    add_start_options(p)
-    add_model_options(p)
-    add_truss_parameters(p)
-    add_time_unit(p, "--rate, --t-ramp and output times")
-    add_tolerances(p)
-    p.add_argument(
-        "--method",
-        choices=("reference", "fast"),
-        default=None,
-        help="SciPy reference path or the compiled fast path (default reference)",
-    )
-    add_no_error_estimate(p)
     add_experiment_file(p)
-    p.add_argument("--json", action="store_true", help="print one JSON object")
+    add_json(p)
     p.set_defaults(func=_main)
-
-
-def add_no_error_estimate(p) -> None:
-    """``--no-error-estimate``: skip the second run at tenfold tighter tolerances."""
-    p.add_argument(
-        "--no-error-estimate",
-        dest="error_estimate",
-        action="store_const",
-        const=False,
-        default=None,
-        help="do not estimate the integration errors (by default every value comes with "
-        "<name>_error = 2 |value(tol) - value(tol/100)| from a second run at hundredfold "
-        "tighter tolerances)",
-    )
 
 
 def window_end_warning(what: str, window: str) -> str:
@@ -112,11 +60,7 @@ def _pm(res, key: str) -> str:
 
 
 def _main(args) -> int:
-    import sys
-
-    from ..dynamics import phase_envelope, simulate
-    from ._args import UserError
-
+    """Run the experiment (and the phase envelope) and print the result."""
     if args.psi_a0 is not None and args.gamma is not None:
         raise UserError("give --psi-a0 or --gamma, not both")
     exp = experiment_from_args(args)

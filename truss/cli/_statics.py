@@ -2,12 +2,18 @@
 
 from __future__ import annotations
 
+from .. import statics
 from ..validation import ALPHA_MIN, DALPHA_MAX, MU0_MAX
 from . import print_json
-from ._args import add_truss_parameters, in_range
+from ._args import add_json, in_range
+from ._options import add_experiment_options
+
+#: Largest clamp angle of the exact truss's continuation (radians).
+ALPHA_MAX = 0.5
 
 
 def register(subparsers) -> None:
+    """Add the ``statics`` sub-command."""
     p = subparsers.add_parser(
         "statics",
         help="critical points (mu_c, mu*), imperfect fold and oscillation periods",
@@ -17,7 +23,7 @@ def register(subparsers) -> None:
         "periods of each mode about each state at --mu. Periods are printed in natural time "
         "units (t^ = alpha sqrt(k/m) t) and in units of t_osc.",
     )
-    add_truss_parameters(p, experiment=False)
+    add_experiment_options(p, ("beta", "l0c", "t_osc"), concrete=True)
     p.add_argument(
         "--mu",
         type=in_range("--mu", -MU0_MAX, MU0_MAX),
@@ -38,26 +44,35 @@ def register(subparsers) -> None:
     )
     p.add_argument(
         "--alpha",
-        type=in_range("--alpha", ALPHA_MIN, 0.5),
+        type=in_range("--alpha", ALPHA_MIN, ALPHA_MAX),
         default=None,
         help="also continue the exact finite-alpha truss at this clamp angle (radians, in "
-        f"[{ALPHA_MIN:g}, 0.5]) and report its branch point and fold",
+        f"[{ALPHA_MIN:g}, {ALPHA_MAX:g}]) and report its branch point and fold",
     )
-    p.add_argument("--json", action="store_true", help="print one JSON object")
+    add_json(p)
     p.set_defaults(func=_main)
 
 
 def _main(args) -> int:
-    from .. import statics
+    """Compute the statics and print them."""
+    out = _results(args)
+    if args.json:
+        print_json(out)
+        return 0
+    _print_text(args, out)
+    return 0
 
-    cp = statics.critical_points(beta=args.beta, l0c=args.l0c)
+
+def _results(args) -> dict:
+    """The JSON-able results of ``vmtruss statics``."""
+    truss = {"beta": args.beta, "l0c": args.l0c}
+    cp = statics.critical_points(**truss)
     mu_start = max(0.35, cp.mu_star + 0.1)
-    br = statics.branch(
-        mu_start, mu_min=min(0.2, cp.mu_star - 0.05), model="quartic", beta=args.beta, l0c=args.l0c
-    )
+    mu_min = min(0.2, cp.mu_star - 0.05)
+    br = statics.branch(mu_start, mu_min=mu_min, model="quartic", **truss)
     cont = _on_inverted_branch(br.special)
     periods = statics.oscillation_periods(
-        args.mu, dalpha=args.dalpha, model="quartic", beta=args.beta, l0c=args.l0c, t_osc=args.t_osc
+        args.mu, dalpha=args.dalpha, model="quartic", t_osc=args.t_osc, **truss
     )
     out = {
         "mu_c": cp.mu_c,
@@ -80,18 +95,9 @@ def _main(args) -> int:
         "periods": periods,
     }
     if args.dalpha != 0:
-        out["mu_fold_imperfect"] = float(
-            statics.imperfect_fold(args.dalpha, beta=args.beta, l0c=args.l0c)
-        )
+        out["mu_fold_imperfect"] = float(statics.imperfect_fold(args.dalpha, **truss))
     if args.alpha is not None:
-        brx = statics.branch(
-            mu_start,
-            mu_min=min(0.2, cp.mu_star - 0.05),
-            model="exact",
-            alpha=args.alpha,
-            beta=args.beta,
-            l0c=args.l0c,
-        )
+        brx = statics.branch(mu_start, mu_min=mu_min, model="exact", alpha=args.alpha, **truss)
         got = _on_inverted_branch(brx.special)
         out["exact"] = {
             "alpha": args.alpha,
@@ -101,22 +107,27 @@ def _main(args) -> int:
     if args.calibrate:
         b, lc = statics.calibrate(0.25, 0.247, guess=(args.beta, args.l0c))
         out["calibrated"] = {"beta": b, "l0c": lc, "mu_c": 0.25, "mu_star": 0.247}
-    if args.json:
-        print_json(out)
-        return 0
+    return out
+
+
+def _print_text(args, out: dict) -> None:
+    """The text output of ``vmtruss statics``."""
     print(f"beta = {args.beta:g}, L0C = {args.l0c:g}")
     print(
-        f"mu_c  = {_f(cp.mu_c, '.10f')}  (psi_c = {_f(cp.psi_c, '.8f')}; continuation "
+        f"mu_c  = {_f(out['mu_c'], '.10f')}  (psi_c = {_f(out['psi_c'], '.8f')}; continuation "
         f"{_f(out['mu_c_continuation'], '.10f')})"
     )
     print(
-        f"mu*   = {cp.mu_star:.10f}  (psi* = {cp.psi_star:.8f}; continuation "
+        f"mu*   = {out['mu_star']:.10f}  (psi* = {out['psi_star']:.8f}; continuation "
         f"{_f(out['mu_star_continuation'], '.10f')})"
     )
-    print(f"the inverted state is lost at mu = {cp.mu_loss:.10f} ({cp.loss})")
     print(
-        f"t_osc = {cp.t_osc:.6f} natural time units (symmetric mode, natural state, mu = 1/4;"
-        f" at mu_c: {_f(cp.t_osc_at_mu_c, '.6f')})"
+        f"the inverted state is lost at mu = {out['mu_loss']:.10f} "
+        f"({out['loss_of_inverted_state']})"
+    )
+    print(
+        f"t_osc = {out['t_osc']:.6f} natural time units (symmetric mode, natural state, mu = 1/4;"
+        f" at mu_c: {_f(out['t_osc_at_mu_c'], '.6f')})"
     )
     if "mu_fold_imperfect" in out:
         print(f"imperfect fold at dalpha = {args.dalpha:g}: mu = {out['mu_fold_imperfect']:.10f}")
@@ -133,11 +144,10 @@ def _main(args) -> int:
         )
     print(f"small-oscillation periods at mu = {args.mu:g} (quartic model):")
     print(f"  {'state':9s} {'mode':14s} {'period (natural)':>17s} {'period (t_osc)':>15s}")
-    for r in periods:
+    for r in out["periods"]:
         pn = "unstable" if r["period_natural"] is None else f"{r['period_natural']:.6f}"
         pt = "" if r["period_t_osc"] is None else f"{r['period_t_osc']:.6f}"
         print(f"  {r['state']:9s} {r['mode']:14s} {pn:>17s} {pt:>15s}")
-    return 0
 
 
 def _f(x, spec: str) -> str:

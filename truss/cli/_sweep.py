@@ -4,54 +4,90 @@ rod, locally or on Dask, in memory, into a NetCDF file or into a resumable zarr 
 from __future__ import annotations
 
 import argparse
+import json
+import math
+import sys
 
-from . import print_json
-from ._args import (
-    add_experiment_file,
-    add_start_options,
-    add_time_unit,
-    add_tolerances,
-    add_truss_parameters,
-    experiment_from_args,
-    finite,
-    in_range,
-    int_in_range,
-    positive,
+import numpy as np
+
+from ..dynamics import WINDOWS
+from ..statics import MODELS
+from ..sweeps import (
+    SWEEP_DEFAULTS,
+    as_executor,
+    export_netcdf,
+    parse_grid,
+    phase_envelope,
+    phase_grid,
+    rod_definition,
+    run_sweep,
+    truss_definition,
 )
-from ._simulate import add_no_error_estimate, window_end_warning
+from ..sweeps._executors import parse_scheduler
+from ..validation import ParameterError
+from . import print_json
+from ._args import UserError, add_experiment_file, add_json, in_range, int_in_range, renamed
+from ._options import add_experiment_options, experiment_from_args, experiment_options
+from ._paths import add_out, check_out_file
+from ._rod_options import ROD_OPTIONS, add_rod_options
+from ._simulate import window_end_warning
 
 _GRID_HELP = "a list 'a,b,c', a range 'lo:hi:n' or a log range 'lo:hi:n:log'"
-_NETCDF_SUFFIXES = (".nc", ".nc4", ".h5")
-_ZARR_SUFFIX = ".zarr"
-#: Truss options that have no meaning for the rod (dest, option).
-_TRUSS_ONLY = (
-    ("psi_a0", "--psi-a0"),
-    ("protocol", "--protocol"),
-    ("t_ramp", "--t-ramp"),
-    ("beta", "--beta"),
-    ("l0c", "--l0c"),
-    ("t_osc", "--t-osc"),
-    ("time_unit", "--time-unit"),
-    ("rtol", "--rtol"),
-    ("atol", "--atol"),
-    ("method", "--method"),
-    ("experiment", "--experiment"),
+
+#: The grid's axes: (dest, option, help). ``rate`` is ``--rates``, the others are fields too.
+AXES = (
+    (
+        "rates",
+        "--rates",
+        f"unloading rates |dmu/dt| > 0 per --time-unit (rod: per t*): {_GRID_HELP}",
+    ),
+    ("dalpha", "--dalpha", "imperfections dalpha = delta alpha/alpha (default 0.001; rod: 0)"),
+    (
+        "gamma",
+        "--gamma",
+        "gamma = psi_A^0/dalpha >= 0 (default 0; exclusive with --psi-a0); rod: the pulse's "
+        "free oscillation theta/(alpha dalpha), exclusive with --force",
+    ),
+    ("psi_a0", "--psi-a0", "precursor amplitudes psi_A^0 >= 0 instead of --gamma (truss)"),
+    (
+        "force",
+        "--force",
+        "rod: body force (B/L^3) of the precursor pulse, half an antisymmetric period at mu0 "
+        "(default 0: no precursor); the measured gamma = theta_osc/delta alpha is reported",
+    ),
 )
-_ROD_ONLY = (
-    ("force", "--force"),
-    ("nodes", "--nodes"),
-    ("extensibility", "--extensibility"),
-    ("dt", "--dt"),
-    ("accuracy", "--accuracy"),
-    ("mesh_error", "--mesh-error"),
-)
+#: The fields of the experiment that are axes of the grid (given by the axes' options).
+AXIS_FIELDS = ("rate", "dalpha", "psi_a0", "phase")
+#: The truss's experiment options of a sweep whose help differs from the other commands'.
+TRUSS_OVERRIDES = {
+    "model": {
+        "choices": (*MODELS, "rod"),
+        "help": "truss model level (default {default}) or 'rod' (the discrete elastic rod of "
+        "`vmtruss rod`)",
+    },
+    "alpha": {
+        "type": in_range("--alpha", 0, 1, lo_open=True, hi_open=True),
+        "help": "clamp angle alpha in radians (truss: exact model only; rod: default 0.1)",
+    },
+    "window": {
+        "choices": (*WINDOWS, "snap"),
+        "help": "window of the maximum (truss default first-stroke, see `vmtruss simulate`; rod "
+        "default snap: to the end of the snap motion; 'snap' is the rod's only)",
+    },
+    "method": {
+        "choices": ("fast", "reference"),
+        "help": "truss: compiled C++ threads (default) or the SciPy reference in processes",
+    },
+    "time_unit": {"help": "unit of --rates, --t-ramp and output times (truss) (default {default})"},
+}
+#: The rod's options of a sweep (the rod's arch and protocol; the rest are shared or axes).
+ROD_ONLY = ("nodes", "extensibility", "dt", "accuracy", "mesh_error")
+#: Experiment options that also set the rod's experiment.
+SHARED = ("mu0", "model", "alpha", "window", "error_estimate")
 
 
 def _grid(name):
     def convert(text):
-        from ..sweeps import parse_grid
-        from ..validation import ParameterError
-
         try:
             return parse_grid(text, name)
         except ParameterError as exc:
@@ -62,9 +98,7 @@ def _grid(name):
 
 
 def register(subparsers) -> None:
-    from ..dynamics import WINDOWS
-    from ..statics import MODELS
-
+    """Add the ``sweep`` sub-command."""
     p = subparsers.add_parser(
         "sweep",
         help="run a grid of unloading experiments (truss or rod; local or Dask; resumable)",
@@ -77,38 +111,8 @@ def register(subparsers) -> None:
         "t~ = t^/t_osc, default) or 'natural' (t^ = alpha sqrt(k/m) t); rod rates per t*; phases "
         f"in radians. Grids are {_GRID_HELP}.",
     )
-    p.add_argument(
-        "--rates",
-        type=_grid("--rates"),
-        required=True,
-        help=f"unloading rates |dmu/dt| > 0 per --time-unit (rod: per t*): {_GRID_HELP}",
-    )
-    p.add_argument(
-        "--dalpha",
-        type=_grid("--dalpha"),
-        default=None,
-        help="imperfections dalpha = delta alpha/alpha (default 0.001; rod: 0)",
-    )
-    p.add_argument(
-        "--gamma",
-        type=_grid("--gamma"),
-        default=None,
-        help="gamma = psi_A^0/dalpha >= 0 (default 0; exclusive with --psi-a0); rod: the "
-        "pulse's free oscillation theta/(alpha dalpha), exclusive with --force",
-    )
-    p.add_argument(
-        "--psi-a0",
-        type=_grid("--psi-a0"),
-        default=None,
-        help="precursor amplitudes psi_A^0 >= 0 instead of --gamma (truss)",
-    )
-    p.add_argument(
-        "--force",
-        type=_grid("--force"),
-        default=None,
-        help="rod: body force (B/L^3) of the precursor pulse, half an antisymmetric period at "
-        "mu0 (default 0: no precursor); the measured gamma = theta_osc/delta alpha is reported",
-    )
+    for dest, flag, help in AXES:
+        p.add_argument(flag, dest=dest, type=_grid(flag), required=dest == "rates", help=help)
     p.add_argument(
         "--nphase",
         type=int_in_range("--nphase", 1, 100000),
@@ -120,65 +124,41 @@ def register(subparsers) -> None:
         action="store_true",
         help="also report (and save to NetCDF) the phase envelope (max over phases)",
     )
-    add_start_options(p)
+    add_experiment_options(
+        p, exclude=AXIS_FIELDS, defaults=SWEEP_DEFAULTS, overrides=TRUSS_OVERRIDES
+    )
+    add_rod_options(
+        p,
+        ROD_ONLY,
+        prefix="rod: ",
+        concrete=False,
+        help={
+            "accuracy": "the rod's error control, step doubling until the estimated relative "
+            "error of theta_max is at most this, in (0, 0.5] (the values and <name>_error are "
+            "then the rod's)"
+        },
+    )
+    _add_execution_options(p)
+    add_out(
+        p,
+        "a zarr store (folder ending in .zarr: written block by block, resumable; an existing "
+        "store must hold the same sweep) or a NetCDF file (ending in .nc, written atomically at "
+        "the end); its folder must exist (checked before the sweep starts)",
+        metavar="STORE.zarr|FILE.nc",
+    )
     p.add_argument(
-        "--model",
-        choices=(*MODELS, "rod"),
+        "--export",
         default=None,
-        help="truss model level (default linear: the paper's dyn1B/dyn2B) or 'rod' (the "
-        "discrete elastic rod of `vmtruss rod`)",
+        metavar="FILE.nc",
+        help="also write the finished sweep to this NetCDF file (atomically)",
     )
-    p.add_argument(
-        "--alpha",
-        type=in_range("--alpha", 0, 1, lo_open=True, hi_open=True),
-        default=None,
-        help="clamp angle alpha in radians (truss: exact model only; rod: default 0.1)",
-    )
-    p.add_argument(
-        "--window",
-        choices=(*WINDOWS, "snap"),
-        default=None,
-        help="window of the maximum (truss default first-stroke, see `vmtruss simulate`; rod "
-        "default snap: to the end of the snap motion; 'snap' is the rod's only)",
-    )
-    add_truss_parameters(p)
-    add_time_unit(p, "--rates, --t-ramp and output times (truss)")
-    add_tolerances(p)
-    p.add_argument(
-        "--method",
-        choices=("fast", "reference"),
-        default=None,
-        help="truss: compiled C++ threads (default) or the SciPy reference in processes",
-    )
-    p.add_argument(
-        "--nodes",
-        type=int_in_range("--nodes", 5, 100001),
-        default=None,
-        help="rod: odd number of nodes (default 101)",
-    )
-    p.add_argument(
-        "--extensibility",
-        type=positive("--extensibility"),
-        default=None,
-        help="rod: B/(EA L^2) (default 1e-7)",
-    )
-    p.add_argument(
-        "--dt", type=finite("--dt"), default=None, help="rod: time step (t*; default 0.005)"
-    )
-    p.add_argument(
-        "--accuracy",
-        type=in_range("--accuracy", 0, 0.5, lo_open=True),
-        default=None,
-        help="rod: the rod's error control, step doubling until the estimated relative error of "
-        "theta_max is at most this (the values and <name>_error are then the rod's)",
-    )
-    p.add_argument(
-        "--mesh-error",
-        action="store_const",
-        const=True,
-        default=None,
-        help="rod: add the rod's Richardson estimate of the mesh error (needs --nodes >= 41)",
-    )
+    add_experiment_file(p)
+    add_json(p, "print a one-object JSON summary")
+    p.set_defaults(func=_main)
+
+
+def _add_execution_options(p) -> None:
+    """Where and how the blocks run."""
     p.add_argument(
         "--workers",
         type=int_in_range("--workers", 1, 1024),
@@ -201,81 +181,24 @@ def register(subparsers) -> None:
         "truss path, 4 for the reference path and the rod; an existing store keeps its own)",
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    add_no_error_estimate(p)
-    p.add_argument(
-        "--out",
-        default=None,
-        metavar="STORE.zarr|FILE.nc",
-        help="a zarr store (folder ending in .zarr: written block by block, resumable; an "
-        "existing store must hold the same sweep) or a NetCDF file (ending in .nc, written "
-        "atomically at the end); its folder must exist (checked before the sweep starts)",
-    )
-    p.add_argument(
-        "--export",
-        default=None,
-        metavar="FILE.nc",
-        help="also write the finished sweep to this NetCDF file (atomically)",
-    )
-    add_experiment_file(p)
-    p.add_argument("--json", action="store_true", help="print a one-object JSON summary")
-    p.set_defaults(func=_main)
 
 
 def _finite_or_none(x):
-    import math
-
     x = float(x)
     return x if math.isfinite(x) else None
 
 
-def _check_folder(text: str, option: str) -> None:
-    import os
-    import pathlib
-
-    from ._args import UserError
-
-    parent = pathlib.Path(text).parent
-    parent = parent if str(parent) else pathlib.Path(".")
-    if not parent.exists():
-        raise UserError(f"{option} {text!r}: the folder {str(parent)!r} does not exist")
-    if not parent.is_dir():
-        raise UserError(f"{option} {text!r}: {str(parent)!r} is not a folder")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise UserError(f"{option} {text!r}: the folder {str(parent)!r} is not writable")
-
-
-def check_out_file(out, option: str = "--out", *, zarr_ok: bool = True) -> str:
-    """Check, before any computation, that ``out`` names a NetCDF file or (``zarr_ok``) a zarr
-    store that can be written: the right suffix, in an existing writable folder; a NetCDF file
-    must not be a directory, a store must be a folder if it exists. Returns ``"netcdf"`` or
-    ``"zarr"``."""
-    import pathlib
-
-    from ._args import UserError
-
-    text = str(out).rstrip("/")
-    path = pathlib.Path(text)
-    if zarr_ok and text.endswith(_ZARR_SUFFIX):
-        if path.exists() and not path.is_dir():
-            raise UserError(f"{option} {text!r} exists and is not a zarr store (a folder)")
-        _check_folder(text, option)
-        return "zarr"
-    if not text.endswith(_NETCDF_SUFFIXES):
-        forms = "a zarr store ending in .zarr or " if zarr_ok else ""
-        raise UserError(f"{option} must name {forms}a NetCDF file ending in .nc (got {text!r})")
-    if path.is_dir():
-        raise UserError(
-            f"{option} {text!r} is a directory; name a file in it, e.g. {text}/sweep.nc"
-        )
-    _check_folder(text, option)
-    return "netcdf"
+def _only(rod: bool) -> tuple:
+    """The (dest, option) pairs that do not apply to a rod sweep (``rod``) or a truss sweep."""
+    if rod:
+        shared = (*SHARED, *AXIS_FIELDS)
+        truss = [(o.name, o.flag) for o in experiment_options() if o.name not in shared]
+        return (("psi_a0", "--psi-a0"), *truss, ("experiment", "--experiment"))
+    return (("force", "--force"), *((o.dest, o.flag) for o in ROD_OPTIONS if o.dest in ROD_ONLY))
 
 
 def _check_model_options(args, rod: bool) -> None:
-    from ._args import UserError
-
-    wrong = _TRUSS_ONLY if rod else _ROD_ONLY
-    for dest, option in wrong:
+    for dest, option in _only(rod):
         if getattr(args, dest, None) is not None:
             which = "--model rod" if rod else "a truss sweep (use --model rod)"
             raise UserError(f"{option} does not apply to {which}")
@@ -290,59 +213,38 @@ def _check_model_options(args, rod: bool) -> None:
 
 
 def _definition(args):
-    """The sweep definition of the command line."""
-    from ..sweeps import SWEEP_DEFAULTS, phase_grid, rod_definition, truss_definition
-
+    """The sweep's experiment (truss; None for the rod) and definition."""
     phases = phase_grid(args.nphase)
     if args.model == "rod":
-        return _rod_definition(args, phases, rod_definition)
+        return None, _rod_definition(args, phases)
     if args.gamma is not None and args.psi_a0 is not None:
-        from ._args import UserError
-
         raise UserError("give --gamma or --psi-a0, not both")
-    exp = experiment_from_args(args, SWEEP_DEFAULTS, skip=("dalpha", "psi_a0", "phase"))
+    exp = experiment_from_args(args, SWEEP_DEFAULTS, skip=AXIS_FIELDS)
     no_amplitude = args.gamma is None and args.psi_a0 is None
     dalpha = args.dalpha
     if dalpha is None and args.experiment is None:
         dalpha = 1e-3  # the sweep's default imperfection
-    return exp, truss_definition(
-        exp,
-        args.rates,
-        phases,
-        dalpha,
-        0.0 if no_amplitude else args.gamma,
-        args.psi_a0,
-        {},
-    )
+    gamma = 0.0 if no_amplitude else args.gamma
+    return exp, truss_definition(exp, args.rates, phases, dalpha, gamma, args.psi_a0, {})
 
 
-def _rod_definition(args, phases, rod_definition):
-    from ..rod import ArchSpec, Protocol
-    from ..validation import ParameterError
+def _rod_definition(args, phases):
+    """The rod sweep's definition."""
+    from ..rod import ArchSpec, Protocol  # loads mpmath: only for --model rod
 
     arch_kw = {"alpha": args.alpha, "n_nodes": args.nodes, "extensibility": args.extensibility}
     proto_kw = {"mu0": args.mu0, "dt": args.dt, "window": args.window or "snap"}
-    arch_kw = {k: v for k, v in arch_kw.items() if v is not None}
-    proto_kw = {k: v for k, v in proto_kw.items() if v is not None}
+    names = {"n_nodes": "--nodes", "alpha": "--alpha", "extensibility": "--extensibility"}
+    names.update(mu0="--mu0", dt="--dt", rate="--rates")
     try:
-        arch = ArchSpec(**arch_kw)
-        proto = Protocol(rate=float(args.rates[0]), **proto_kw)
+        arch = ArchSpec(**{k: x for k, x in arch_kw.items() if x is not None})
+        proto = Protocol(
+            rate=float(args.rates[0]), **{k: x for k, x in proto_kw.items() if x is not None}
+        )
     except ParameterError as exc:
-        msg = str(exc)
-        for field, option in (
-            ("n_nodes", "--nodes"),
-            ("alpha", "--alpha"),
-            ("extensibility", "--extensibility"),
-            ("mu0", "--mu0"),
-            ("dt", "--dt"),
-            ("rate", "--rates"),
-        ):
-            if msg.startswith(field):
-                msg = option + msg[len(field) :]
-                break
-        raise ParameterError(msg) from None
+        raise renamed(exc, names) from None
     try:
-        d = rod_definition(
+        return rod_definition(
             arch,
             proto,
             rate=args.rates,
@@ -356,34 +258,18 @@ def _rod_definition(args, phases, rod_definition):
         )
     except ParameterError as exc:
         msg = str(exc).replace("sweep force instead", "use --force instead")
-        for field, option in (
-            ("gamma", "--gamma"),
-            ("force", "--force"),
-            ("rate", "--rates"),
-            ("accuracy", "--accuracy"),
-        ):
-            if msg.startswith(field):
-                msg = option + msg[len(field) :]
-                break
-        raise ParameterError(msg) from None
-    return None, d
+        names = {"gamma": "--gamma", "force": "--force", "rate": "--rates"}
+        raise renamed(ParameterError(msg), {**names, "accuracy": "--accuracy"}) from None
 
 
 def _progress(args) -> bool:
-    import sys
-
     if args.no_progress:
         return False
     return not args.json or sys.stderr.isatty()
 
 
 def _main(args) -> int:
-    import sys
-
-    from ..sweeps import as_executor, export_netcdf, phase_envelope, run_sweep
-    from ..sweeps._executors import parse_scheduler
-    from ._args import UserError
-
+    """Check every option, run the sweep, write its outputs and print its summary."""
     rod = args.model == "rod"
     _check_model_options(args, rod)
     kind = None if args.out is None else check_out_file(args.out)
@@ -391,6 +277,27 @@ def _main(args) -> int:
         check_out_file(args.export, "--export", zarr_ok=False)
     parse_scheduler(args.scheduler, name="--scheduler")  # before anything starts
     exp, d = _definition(args)
+    run, ds, env = _run(args, d, kind, rod)
+    summary = _summary(args, d, exp, ds, run, env)
+    if run.failed:
+        print(
+            f"warning: {run.failed} of the {run.n_points} points failed (NaN, status 2, their "
+            f"message in error_message); first: {run.first_failure or run.task_errors[:1]}",
+            file=sys.stderr,
+        )
+    if not rod and summary.get("n_at_window_end"):
+        what = f"max|psi_A| of {summary['n_at_window_end']} of the {summary['n_cases']} experiments"
+        print(window_end_warning(what, summary["window"]), file=sys.stderr)
+    if args.json:
+        print_json(summary)
+    else:
+        _print_text(summary, rod)
+    return 0
+
+
+def _run(args, d, kind, rod: bool):
+    """Run the sweep and write its NetCDF outputs; returns the run, its dataset and the phase
+    envelope (or None)."""
     store = args.out.rstrip("/") if kind == "zarr" else None
     executor = as_executor(args.scheduler, n_workers=args.workers, name="--scheduler")
     try:
@@ -420,28 +327,11 @@ def _main(args) -> int:
             export_netcdf(to_save, args.export)
     except OSError as exc:
         raise UserError(f"cannot write the NetCDF output: {exc.strerror or exc}") from None
-    summary = _summary(args, d, exp, ds, run, env)
-    if run.failed:
-        print(
-            f"warning: {run.failed} of the {run.n_points} points failed (NaN, status 2, their "
-            f"message in error_message); first: {run.first_failure or run.task_errors[:1]}",
-            file=sys.stderr,
-        )
-    if not rod and summary.get("n_at_window_end"):
-        what = f"max|psi_A| of {summary['n_at_window_end']} of the {summary['n_cases']} experiments"
-        print(window_end_warning(what, summary["window"]), file=sys.stderr)
-    if args.json:
-        print_json(summary)
-    else:
-        _print_text(summary, rod)
-    return 0
+    return run, ds, env
 
 
 def _summary(args, d, exp, ds, run, env) -> dict:
-    import json
-
-    import numpy as np
-
+    """The JSON-able summary of a finished sweep."""
     rod = d.model == "rod"
     main = "theta_max" if rod else "max_abs_psi_a"
     vmax = ds[main]
@@ -506,6 +396,7 @@ def _summary(args, d, exp, ds, run, env) -> dict:
 
 
 def _print_text(summary: dict, rod: bool) -> None:
+    """The text summary of a finished sweep."""
     main = "theta_max" if rod else "max_abs_psi_a"
     what = "rod" if rod else summary["method"]
     print(
