@@ -25,6 +25,7 @@ __all__ = [
     "int_in_range",
     "beta_type",
     "l0c_type",
+    "comma_list",
     "add_json",
     "add_experiment_file",
     "read_experiment_file",
@@ -101,6 +102,29 @@ def beta_type(name: str = "--beta"):
 def l0c_type(name: str = "--l0c"):
     """argparse ``type=`` for L0C in [0.05, 4] (:data:`truss.validation.L0C_RANGE`)."""
     return typed(v.as_l0c, name)
+
+
+def comma_list(name: str, allowed, *, what: str = "names"):
+    """argparse ``type=`` for a comma-separated list of distinct ``allowed`` strings.
+
+    An empty list, an empty item (``"a,,b"``, ``","``), an unknown or a repeated name is refused
+    with one line naming ``name`` and the allowed values.
+    """
+    allowed = tuple(allowed)
+
+    def convert(text: str) -> list[str]:
+        items = [s.strip() for s in text.split(",")]
+        bad = [s for s in items if s not in allowed]
+        if bad or len(set(items)) != len(items):
+            why = "repeats a name" if not bad else f"got {text!r}"
+            raise argparse.ArgumentTypeError(
+                f"{name} must be a comma-separated list of distinct {what} among "
+                f"{', '.join(allowed)} ({why})"
+            )
+        return items
+
+    convert.__name__ = name
+    return convert
 
 
 def add_json(p, help: str = "print one JSON object") -> None:

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import argparse
 import math
 
-from ..validation import MU0_MAX, TAU_I_MAX
+from ..validation import MU0_MAX, TAU_I_MAX, NumberText, ParameterError, as_int_in_range
 from . import print_json
-from ._args import UserError, add_json, finite, in_range, int_in_range, positive
+from ._args import UserError, add_json, finite, in_range, positive
 from ._options import add_experiment_options
 
 __all__ = ["register"]
@@ -88,9 +89,10 @@ def _add_solution_options(p) -> None:
     )
     p.add_argument(
         "--digits",
-        type=int_in_range("--digits", 15, 1000),
+        type=_digits,
         default=20,
-        help="target decimal digits, >= 15 (float64's precision; default 20)",
+        help="target decimal digits, >= 15 (float64's precision; default 20); the results "
+        f"are confirmed at {CONFIRM_DIGITS} more",
     )
     p.add_argument(
         "--tau-end",
@@ -110,6 +112,19 @@ def _add_solution_options(p) -> None:
         help="homogeneous basis: parabolic cylinder D_{-1/2}((+-1+i) tau) (default, Appendix A) "
         "or the equivalent, faster real 0F1 basis",
     )
+
+
+def _digits(text: str) -> int:
+    """``--digits``: the closed forms' precision range, less the confirmation's extra digits."""
+    # asymptotics loads mpmath: imported when --digits is given, not when the parser is built
+    from asymptotics._precision import MAX_DIGITS, MIN_DIGITS
+
+    try:
+        return as_int_in_range(
+            "--digits", NumberText(text), MIN_DIGITS, MAX_DIGITS - CONFIRM_DIGITS
+        )
+    except ParameterError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def _run(args) -> int:

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import pathlib
 import sys
 
 from ..engine import PATHS, measure_work_precision
 from ..engine._data import provenance
 from . import print_json
-from ._args import UserError, add_json
+from ._args import add_json, comma_list
+from ._paths import check_file
 
 
 def register(subparsers) -> None:
@@ -25,6 +25,7 @@ def register(subparsers) -> None:
     p.add_argument("--quick", action="store_true", help="a reduced set (a few minutes)")
     p.add_argument(
         "--paths",
+        type=comma_list("--paths", PATHS, what="paths"),
         default=None,
         help=f"comma-separated paths to measure (default: all): {', '.join(PATHS)}",
     )
@@ -32,18 +33,28 @@ def register(subparsers) -> None:
     p.add_argument(
         "--plot",
         default=None,
-        type=pathlib.Path,
-        help="write the log-log plot to this PNG file",
+        metavar="FILE.png",
+        help="write the log-log plot to this PNG file (or another image format matplotlib "
+        "writes: .pdf, .svg, ...; checked before anything is measured)",
     )
     p.set_defaults(func=_main)
 
 
+def figure_suffixes() -> tuple[str, ...]:
+    """The file suffixes of the figure formats matplotlib's Agg canvas writes."""
+    # matplotlib is heavy: imported only when --plot is given
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    return tuple(f".{ext}" for ext in FigureCanvasAgg.get_supported_filetypes())
+
+
 def _main(args) -> int:
-    """Measure the rows, write the plot and print the table."""
-    paths = None if args.paths is None else [s.strip() for s in args.paths.split(",") if s]
-    plot = args.plot
-    if plot is not None and not plot.parent.is_dir():
-        raise UserError(f"--plot: the folder {plot.parent} does not exist")
+    """Measure the rows (checking --plot first), write the plot and print the table."""
+    plot = None
+    if args.plot is not None:
+        suffixes = figure_suffixes()
+        what = f"a figure file ending in {', '.join(suffixes)}"
+        plot = check_file(args.plot, "--plot", suffixes, what)
 
     def progress(row):
         if not args.json:
@@ -54,7 +65,7 @@ def _main(args) -> int:
                 flush=True,
             )
 
-    rows = measure_work_precision(quick=args.quick, paths=paths, progress=progress)
+    rows = measure_work_precision(quick=args.quick, paths=args.paths, progress=progress)
     if plot is not None:
         from ..report.bench import work_precision_figure  # loads matplotlib
 

@@ -4,6 +4,7 @@ rod, locally or on Dask, in memory, into a NetCDF file or into a resumable zarr 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import sys
@@ -24,7 +25,7 @@ from ..sweeps import (
     truss_definition,
 )
 from ..sweeps._executors import parse_scheduler
-from ..validation import ParameterError
+from ..validation import PSI_A0_MAX, ParameterError
 from . import print_json
 from ._args import UserError, add_experiment_file, add_json, in_range, int_in_range, renamed
 from ._options import add_experiment_options, experiment_from_args, experiment_options
@@ -58,6 +59,15 @@ AXES = (
 )
 #: The fields of the experiment that are axes of the grid (given by the axes' options).
 AXIS_FIELDS = ("rate", "dalpha", "psi_a0", "phase")
+#: How the errors of the definition name the axes: by their options.
+AXIS_OPTIONS = {
+    "rate": "--rates",
+    "dalpha": "--dalpha",
+    "psi_a0": "--psi-a0",
+    "gamma": "--gamma",
+    "force": "--force",
+    "phase": "--nphase",
+}
 #: The truss's experiment options of a sweep whose help differs from the other commands'.
 TRUSS_OVERRIDES = {
     "model": {
@@ -213,7 +223,7 @@ def _check_model_options(args, rod: bool) -> None:
 
 
 def _definition(args):
-    """The sweep's experiment (truss; None for the rod) and definition."""
+    """The sweep's experiment (truss; None for the rod) and definition, every point checked."""
     phases = phase_grid(args.nphase)
     if args.model == "rod":
         return None, _rod_definition(args, phases)
@@ -225,11 +235,50 @@ def _definition(args):
     if dalpha is None and args.experiment is None:
         dalpha = 1e-3  # the sweep's default imperfection
     gamma = 0.0 if no_amplitude else args.gamma
-    return exp, truss_definition(exp, args.rates, phases, dalpha, gamma, args.psi_a0, {})
+    try:
+        d = truss_definition(exp, args.rates, phases, dalpha, gamma, args.psi_a0, {})
+    except ParameterError as exc:
+        raise _axis_error(exc) from None
+    _check_truss_points(d)
+    return exp, d
+
+
+def _axis_error(exc: ParameterError) -> ParameterError:
+    """An error about an axis, naming its option."""
+    msg = str(exc).replace("sweep psi_a0 instead", "use --psi-a0 instead")
+    msg = msg.replace("sweep force instead", "use --force instead")
+    return renamed(ParameterError(msg), AXIS_OPTIONS)
+
+
+def _extremes(values) -> list[float]:
+    a = np.asarray(values, dtype=float)
+    return sorted({float(a.min()), float(a.max())})
+
+
+def _check_truss_points(d) -> None:
+    """Every point of a truss grid is a valid experiment (the checks are intervals, monotonic
+    in each axis, so the smallest and largest value of each axis are checked)."""
+    t = d.template
+    flags = {o.name: o.flag for o in experiment_options()}
+    checks = [("rate", x) for x in _extremes(d.rate)] + [("dalpha", x) for x in _extremes(d.dalpha)]
+    if d.amp_name == "psi_a0":
+        checks += [("psi_a0", x) for x in _extremes(d.amplitude)]
+    for field, x in checks:
+        try:
+            t.replace(**{field: x})
+        except ParameterError as exc:
+            raise renamed(exc, {**flags, **AXIS_OPTIONS}) from None
+    if d.amp_name == "gamma":
+        g, da = max(d.amplitude), max(abs(x) for x in d.dalpha)
+        if g * da > PSI_A0_MAX:
+            raise ParameterError(
+                f"--gamma {g:g} at --dalpha {da:g} gives the precursor amplitude psi_A^0 = "
+                f"gamma |dalpha| = {g * da:g}, which must be in [0, {PSI_A0_MAX:g}]"
+            )
 
 
 def _rod_definition(args, phases):
-    """The rod sweep's definition."""
+    """The rod sweep's definition, every point checked (see :func:`_check_rod_points`)."""
     from ..rod import ArchSpec, Protocol  # loads mpmath: only for --model rod
 
     arch_kw = {"alpha": args.alpha, "n_nodes": args.nodes, "extensibility": args.extensibility}
@@ -244,7 +293,7 @@ def _rod_definition(args, phases):
     except ParameterError as exc:
         raise renamed(exc, names) from None
     try:
-        return rod_definition(
+        d = rod_definition(
             arch,
             proto,
             rate=args.rates,
@@ -257,9 +306,28 @@ def _rod_definition(args, phases):
             mesh_error=bool(args.mesh_error),
         )
     except ParameterError as exc:
-        msg = str(exc).replace("sweep force instead", "use --force instead")
-        names = {"gamma": "--gamma", "force": "--force", "rate": "--rates"}
-        raise renamed(ParameterError(msg), {**names, "accuracy": "--accuracy"}) from None
+        raise _axis_error(renamed(exc, {"accuracy": "--accuracy"})) from None
+    _check_rod_points(d)
+    return d
+
+
+def _check_rod_points(d) -> None:
+    """What fails every point of a rod grid before its time loop starts: the mesh of the mesh
+    error estimate, and the inverted equilibrium at mu0 of the largest imperfections."""
+    from ..rod import equilibrium  # loads mpmath: only for --model rod
+    from ..rod._run import MESH_ERROR_MIN_NODES
+
+    t = d.template
+    if t.mesh_error and t.arch.n_nodes < MESH_ERROR_MIN_NODES:
+        raise ParameterError(
+            f"--mesh-error needs --nodes >= {MESH_ERROR_MIN_NODES} (got {t.arch.n_nodes}): the "
+            "coarse mesh of the estimate, (nodes + 1)/2 nodes, must hold the inverted state"
+        )
+    for dalpha in _extremes(d.dalpha):
+        try:
+            equilibrium(dataclasses.replace(t.arch, dalpha=dalpha), t.protocol.mu0)
+        except ParameterError as exc:
+            raise ParameterError(f"--dalpha {dalpha:g} is refused: {exc}") from None
 
 
 def _progress(args) -> bool:
