@@ -20,6 +20,7 @@ that no longer exist are deleted. Nothing else beside the target is touched.
 
 from __future__ import annotations
 
+import functools
 import glob
 import importlib
 import inspect
@@ -94,7 +95,9 @@ def _check_target(outdir: pathlib.Path) -> None:
         )
 
 
-def run_section(name: str, table: dict, model: dict, outdir: pathlib.Path, accuracy=None) -> dict:
+def run_section(
+    name: str, table: dict, model: dict, outdir: pathlib.Path, accuracy=None, *, progress=None
+) -> dict:
     """Validate, compute and render one section of a scene into ``outdir``.
 
     Parameters
@@ -109,6 +112,9 @@ def run_section(name: str, table: dict, model: dict, outdir: pathlib.Path, accur
         The folder to write the section's files to.
     accuracy : truss.engine.Targets, optional
         The scene's accuracy targets (:attr:`truss.scenes.Scene.accuracy`).
+    progress : callable, optional
+        ``progress(done, total)``, passed on to the section's ``study``; only for a section
+        that reports its progress (a ``study`` with a ``progress`` parameter).
 
     Returns
     -------
@@ -118,10 +124,11 @@ def run_section(name: str, table: dict, model: dict, outdir: pathlib.Path, accur
     """
     package = importlib.import_module(SECTION_PROVIDERS[name])
     config = package.validate_scene_section(table, name)
+    steps = {} if progress is None else {"progress": progress}
     if "accuracy" in inspect.signature(package.study).parameters:
-        data = package.study(config, model, accuracy=accuracy)
+        data = package.study(config, model, accuracy=accuracy, **steps)
     else:
-        data = package.study(config, model)
+        data = package.study(config, model, **steps)
     result = report.write_section(name, data, outdir)
     result["choices"] = [{"section": name, **c.as_dict()} for c in getattr(data, "choices", ())]
     return result
@@ -137,7 +144,10 @@ def run_scene(scene: Scene, outdir: str | os.PathLike, *, progress=None) -> dict
     outdir : path-like
         The results folder to create (or replace, if an earlier run wrote it).
     progress : callable, optional
-        Called as ``progress(section_name)`` before each section starts.
+        Called as ``progress(section_name, event, value)``: event ``"start"`` (value None)
+        before the section starts, ``"step"`` (value ``(done, total)``) while it runs if the
+        section reports its progress, and ``"done"`` (value: its wall time in seconds) when it
+        has ended.
 
     Returns
     -------
@@ -156,11 +166,16 @@ def run_scene(scene: Scene, outdir: str | os.PathLike, *, progress=None) -> dict
     try:
         summary = _summary_head(scene)
         for name, table in scene.sections.items():
+            steps = {}
             if progress is not None:
-                progress(name)
+                progress(name, "start", None)
+                if _takes(name, "progress"):
+                    steps["progress"] = functools.partial(_step, progress, name)
             start = time.perf_counter()
-            result = run_section(name, table, scene.model, work, scene.accuracy)
+            result = run_section(name, table, scene.model, work, scene.accuracy, **steps)
             elapsed = time.perf_counter() - start
+            if progress is not None:
+                progress(name, "done", elapsed)
             summary["choices"] += result.pop("choices")
             summary["sections"][name] = {"seconds": round(elapsed, 3), **result}
         lines = markdown.to_markdown(markdown.report_blocks(summary))
@@ -174,6 +189,16 @@ def run_scene(scene: Scene, outdir: str | os.PathLike, *, progress=None) -> dict
         shutil.rmtree(work, ignore_errors=True)
         raise
     return summary
+
+
+def _takes(name: str, parameter: str) -> bool:
+    """Whether the ``study`` of section ``name`` has the keyword ``parameter``."""
+    study = importlib.import_module(SECTION_PROVIDERS[name]).study
+    return parameter in inspect.signature(study).parameters
+
+
+def _step(progress, name: str, done, total) -> None:
+    progress(name, "step", (done, total))
 
 
 def prepare_target(outdir: str | os.PathLike) -> pathlib.Path:

@@ -5,6 +5,8 @@ from __future__ import annotations
 import pathlib
 import sys
 
+from tqdm import tqdm
+
 from ..scenes import load_scene
 from . import print_json
 from ._args import add_json
@@ -19,7 +21,8 @@ def register(subparsers) -> None:
         description="Run every enabled section of a scene (statics, critical rate and "
         "amplification curves of the truss; the critical parabolic-cylinder equation; the "
         "truss-versus-rod check) and write figures, tables, report.md and summary.json to a "
-        "results folder, which is printed at the end.",
+        "results folder, which is printed at the end. Each section is reported on stderr as it "
+        "starts and ends.",
     )
     p.add_argument(
         "scene",
@@ -38,6 +41,53 @@ def register(subparsers) -> None:
     p.set_defaults(func=_main)
 
 
+class SectionProgress:
+    """The ``progress`` callback of :func:`truss.job.run_scene` for the command line: one line
+    on ``stream`` as each section starts (``vmtruss run: section statics ...``) and as it ends
+    (``vmtruss run: section statics ... done in 1.2 s``), and a tqdm bar in between for a
+    section that reports its progress.
+
+    Parameters
+    ----------
+    stream : file
+        Where to write (stderr: stdout holds only the results folder or the JSON summary).
+    """
+
+    def __init__(self, stream):
+        self.stream = stream
+        self.bar = None
+
+    def __call__(self, name: str, event: str, value=None) -> None:
+        if event == "start":
+            self._line(f"section {name} ...")
+        elif event == "step":
+            done, total = value
+            if self.bar is None:
+                self.bar = tqdm(total=total, desc=f"section {name}", file=self.stream, leave=False)
+            self.bar.total = total
+            self.bar.update(done - self.bar.n)
+        elif event == "done":
+            self._close_bar()
+            self._line(f"section {name} ... done in {value:.1f} s")
+
+    def _line(self, text: str) -> None:
+        print(f"vmtruss run: {text}", file=self.stream, flush=True)
+
+    def _close_bar(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+
+    def close(self) -> None:
+        """Remove a bar left by a section that failed."""
+        self._close_bar()
+
+
+def _shows_progress(args) -> bool:
+    """Progress on stderr, unless --quiet, or --json with stderr not a terminal."""
+    return not (args.quiet or (args.json and not sys.stderr.isatty()))
+
+
 def _main(args) -> int:
     """Run the scene and print the results folder (or the summary)."""
     # truss.job renders figures: it loads matplotlib, so only when the command runs
@@ -45,17 +95,14 @@ def _main(args) -> int:
 
     scene = load_scene(args.scene)
     outdir = args.out if args.out is not None else pathlib.Path("results") / scene.name
-
-    def progress(name):
-        if not (args.quiet or args.json):
-            print(f"vmtruss run: {name} ...", file=sys.stderr, flush=True)
-
-    summary = run_scene(scene, outdir, progress=progress)
+    progress = SectionProgress(sys.stderr) if _shows_progress(args) else None
+    try:
+        summary = run_scene(scene, outdir, progress=progress)
+    finally:
+        if progress is not None:
+            progress.close()
     if args.json:
         print_json({**summary, "results": str(pathlib.Path(outdir).resolve())})
         return 0
-    if not args.quiet:
-        for name, sec in summary["sections"].items():
-            print(f"vmtruss run: {name} done in {sec['seconds']:.1f} s", file=sys.stderr)
     print(pathlib.Path(outdir).resolve())
     return 0
