@@ -237,3 +237,15 @@ def test_no_function_of_the_cli_is_longer_than_80_lines():
             if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
                 body = node.end_lineno - node.body[0].lineno + 1
                 assert body <= 80, f"{path.name}:{node.name} has a body of {body} lines"
+
+
+# --------------------------------------------------------------------------- help (22.5)
+def test_each_default_is_stated_once():
+    for name, p in _commands().items():
+        assert p.formatter_class is argparse.HelpFormatter, name  # no formatter adds defaults
+        for a in _actions(p):
+            assert "%(default)" not in (a.help or ""), (name, a.dest)
+            if a.default is not None and not _is_flag(a) and not a.required:
+                assert "default" in a.help, (name, a.dest)  # the help states it
+    # the reference page does not add a second "Default: ..." (sphinx-argparse's :nodefault:)
+    assert ":nodefault:" in (ROOT / "docs" / "cli.rst").read_text(encoding="utf-8")
