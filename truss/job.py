@@ -20,6 +20,7 @@ that no longer exist are deleted. Nothing else beside the target is touched.
 
 from __future__ import annotations
 
+import functools
 import glob
 import json
 import os
@@ -131,7 +132,10 @@ def run_scene(scene: Scene, outdir: str | os.PathLike, *, progress=None) -> dict
     outdir : path-like
         The results folder to create (or replace, if an earlier run wrote it).
     progress : callable, optional
-        Called as ``progress(section_name)`` before each section starts.
+        Called as ``progress(section_name, event, value)``: event ``"start"`` (value None)
+        before the section starts, ``"step"`` (value ``(done, total)``) as the section reports
+        its steps (:meth:`truss.sections.Context.step`), and ``"done"`` (value: its wall time in
+        seconds) when it has ended.
 
     Returns
     -------
@@ -150,11 +154,15 @@ def run_scene(scene: Scene, outdir: str | os.PathLike, *, progress=None) -> dict
     try:
         summary = _summary_head(scene)
         for name, config in scene.sections.items():
+            context = scene.context
             if progress is not None:
-                progress(name)
+                progress(name, "start", None)
+                context = context.with_progress(functools.partial(_step, progress, name))
             start = time.perf_counter()
-            result = run_section(name, config, scene.context, work)
+            result = run_section(name, config, context, work)
             elapsed = time.perf_counter() - start
+            if progress is not None:
+                progress(name, "done", elapsed)
             summary["choices"] += result.pop("choices")
             summary["sections"][name] = {"seconds": round(elapsed, 3), **result}
         lines = markdown.to_markdown(markdown.report_blocks(summary))
@@ -168,6 +176,10 @@ def run_scene(scene: Scene, outdir: str | os.PathLike, *, progress=None) -> dict
         shutil.rmtree(work, ignore_errors=True)
         raise
     return summary
+
+
+def _step(progress, name: str, done: int, total: int) -> None:
+    progress(name, "step", (done, total))
 
 
 def prepare_target(outdir: str | os.PathLike) -> pathlib.Path:

@@ -2,6 +2,10 @@
 
 Each sub-command lives in its own private module ``truss.cli._<name>`` exposing
 ``register(subparsers)``; registration imports nothing heavy, so ``vmtruss --help`` is fast.
+The options of the unloading experiment are declared once, by the fields of
+:class:`truss.Experiment` (:mod:`truss.cli._options`); every value is checked when the command
+line is parsed or, for what needs the whole command line (a sweep's grid, output paths), before
+anything is computed.
 
 No command shows a traceback unless ``--debug`` is given (before or after the sub-command):
 
@@ -28,6 +32,7 @@ import os
 import sys
 
 from .._version import __version__
+from ..validation import ParameterError
 from ._args import ArgumentParser, UserError
 
 __all__ = ["main", "build_parser", "UserError", "OutputError", "print_json", "check_finite"]
@@ -150,8 +155,6 @@ def main(argv: list[str] | None = None) -> int:
     command = "(startup)"
     debug = _wants_debug(argv)
     try:
-        from ..validation import ParameterError
-
         parser = build_parser()
         args = parser.parse_args(argv)
         debug = bool(getattr(args, "debug", False))

@@ -2,11 +2,17 @@
 
 from __future__ import annotations
 
-import pathlib
 import sys
+
+from ..files import provenance
+from ..measurement import PATHS, measure_work_precision
+from . import print_json
+from ._args import add_json, comma_list
+from ._paths import check_file
 
 
 def register(subparsers) -> None:
+    """Add the ``bench`` sub-command."""
     p = subparsers.add_parser(
         "bench",
         help="measure time per run against error for every path (work-precision)",
@@ -19,27 +25,36 @@ def register(subparsers) -> None:
     p.add_argument("--quick", action="store_true", help="a reduced set (a few minutes)")
     p.add_argument(
         "--paths",
+        type=comma_list("--paths", PATHS, what="paths"),
         default=None,
-        help="comma-separated paths to measure (default: all): "
-        "compiled-DOP853, scipy-RK45, scipy-DOP853, scipy-LSODA, scipy-Radau, "
-        "asymptotic-closed-form, asymptotic-ode, rod",
+        help=f"comma-separated paths to measure (default: all): {', '.join(PATHS)}",
     )
-    p.add_argument("--json", action="store_true", help="print {'rows': [...]} as JSON")
+    add_json(p, "print {'rows': [...]} as JSON")
     p.add_argument(
-        "--plot", type=pathlib.Path, default=None, help="write the log-log plot to this PNG file"
+        "--plot",
+        default=None,
+        metavar="FILE.png",
+        help="write the log-log plot to this PNG file (or another image format matplotlib "
+        "writes: .pdf, .svg, ...; checked before anything is measured)",
     )
     p.set_defaults(func=_main)
 
 
+def figure_suffixes() -> tuple[str, ...]:
+    """The file suffixes of the figure formats matplotlib's Agg canvas writes."""
+    # matplotlib is heavy: imported only when --plot is given
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    return tuple(f".{ext}" for ext in FigureCanvasAgg.get_supported_filetypes())
+
+
 def _main(args) -> int:
-    from ..files import provenance
-    from ..measurement import measure_work_precision
-
-    paths = None if args.paths is None else [s.strip() for s in args.paths.split(",") if s]
-    if args.plot is not None and not args.plot.parent.is_dir():
-        from ._args import UserError
-
-        raise UserError(f"--plot: the folder {args.plot.parent} does not exist")
+    """Measure the rows (checking --plot first), write the plot and print the table."""
+    plot = None
+    if args.plot is not None:
+        suffixes = figure_suffixes()
+        what = f"a figure file ending in {', '.join(suffixes)}"
+        plot = check_file(args.plot, "--plot", suffixes, what)
 
     def progress(row):
         if not args.json:
@@ -50,14 +65,12 @@ def _main(args) -> int:
                 flush=True,
             )
 
-    rows = measure_work_precision(quick=args.quick, paths=paths, progress=progress)
-    if args.plot is not None:
-        from ..report.bench import work_precision_figure
+    rows = measure_work_precision(quick=args.quick, paths=args.paths, progress=progress)
+    if plot is not None:
+        from ..report.bench import work_precision_figure  # loads matplotlib
 
-        work_precision_figure([r.as_dict() for r in rows], args.plot)
+        work_precision_figure([r.as_dict() for r in rows], plot)
     if args.json:
-        from . import print_json
-
         print_json({"rows": [r.as_dict() for r in rows], "provenance": provenance()})
         return 0
     print(f"{'path':24s} {'model':12s} {'tolerance':>10s} {'error':>10s} {'seconds':>10s}")

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from ..engine import Targets
 
@@ -22,10 +22,23 @@ class Context:
         clamp angle in radians, None for the α → 0 limit).
     accuracy : truss.engine.Targets
         The scene's accuracy targets (``[scene] accuracy``, ``[accuracy]``, ``verify``, α).
+    progress : callable or None
+        ``progress(done, total)``, told of the section's progress in steps of its own (see
+        :meth:`step`); None: no one is told.
     """
 
     model: dict
     accuracy: Targets = field(default_factory=Targets)
+    progress: Callable[[int, int], None] | None = field(default=None, compare=False)
+
+    def step(self, done: int, total: int) -> None:
+        """Report that ``done`` of the section's ``total`` steps are finished."""
+        if self.progress is not None:
+            self.progress(done, total)
+
+    def with_progress(self, progress) -> Context:
+        """The same context, reporting its steps to ``progress(done, total)``."""
+        return replace(self, progress=progress)
 
     @classmethod
     def of(cls, model: dict, accuracy: Targets | None = None) -> Context:

@@ -307,7 +307,9 @@ def _study(config: dict, context: Context) -> DynamicsStudy:
             rtol=fixed["rtol"],
             default_rtol=config["rtol"],
         )
-        outcome, ch = answer(req, lambda att, sub: _curves_outcome(att, sub, rates, config, truss))
+        outcome, ch = answer(
+            req, lambda att, sub: _curves_outcome(att, sub, rates, config, truss, context.step)
+        )
         choices.append(ch)
         curves, method, level = outcome.payload
     return DynamicsStudy(
@@ -373,7 +375,7 @@ def critical_rate_answer(accuracy, *, mu0: float, protocol: str, truss: dict, de
     return outcome.payload, choice
 
 
-def _curves_outcome(attempt, subset, rates, config, truss):
+def _curves_outcome(attempt, subset, rates, config, truss, step=None):
     """The engine's ``compute`` of the amplification curves (flat points: curve-major)."""
     method = attempt.method
     if method == "fast" and not _fast_ok("fast", attempt.model):
@@ -391,6 +393,8 @@ def _curves_outcome(attempt, subset, rates, config, truss):
         values.append(curve.envelope)
         errors.append(err)
         rate_of.append(rates[idx])
+        if step is not None:  # one step per curve
+            step(ic + 1, len(cases))
     values = np.concatenate(values)
     return Outcome(
         values=values,

@@ -185,14 +185,17 @@ def _study(config: dict, context: Context) -> RodStudy:
     config : dict
         A validated ``[rod]`` table.
     context : Context
-        The scene's context; not used: the truss side of the check has
-        :func:`truss.rod.check`'s own truss parameters (fitted to the rod).
+        The scene's context, told of each demonstration run and of the check as steps (the
+        truss side of the check has :func:`truss.rod.check`'s own truss parameters, fitted to
+        the rod).
     """
     arch = ArchSpec(alpha=config["alpha"], n_nodes=config["n_nodes"], dalpha=config["demo_dalpha"])
-    demos = tuple(
-        run(arch, Protocol(mu0=config["mu0"], rate=r, dt=config["dt"]))
-        for r in config["demo_rates"]
-    )
+    n = len(config["demo_rates"]) + 1  # the demonstration runs, then the check
+    demos = []
+    for i, r in enumerate(config["demo_rates"]):
+        demos.append(run(arch, Protocol(mu0=config["mu0"], rate=r, dt=config["dt"])))
+        context.step(i + 1, n)
+    demos = tuple(demos)
     out = check(
         alpha=config["alpha"],
         n_nodes=config["n_nodes"],
@@ -213,6 +216,7 @@ def _study(config: dict, context: Context) -> RodStudy:
         validity_dalphas=config["validity_dalphas"],
         validity_gammas=config["validity_gammas"],
     )
+    context.step(n, n)
     return RodStudy(arch=arch, demos=demos, check=out)
 
 

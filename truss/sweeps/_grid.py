@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..validation import ParameterError, as_finite, as_int_in_range
+from ..validation import NumberText, ParameterError, as_finite, as_int_in_range
 
 __all__ = ["parse_grid", "grid_spec", "GridSpec", "as_axis", "phase_grid", "MAX_AXIS"]
 
@@ -56,14 +56,14 @@ def grid_spec(text: str, name: str) -> GridSpec:
         parts = text.split(":")
         if len(parts) not in (3, 4) or (len(parts) == 4 and parts[3] not in ("log", "lin")):
             raise ParameterError(f"{name} must be {forms} (got {text!r})")
-        lo = as_finite(f"{name} (range start)", parts[0])
-        hi = as_finite(f"{name} (range end)", parts[1])
-        n = as_int_in_range(f"{name} (number of points)", parts[2], 1, MAX_AXIS)
+        lo = as_finite(f"{name} (range start)", NumberText(parts[0]))
+        hi = as_finite(f"{name} (range end)", NumberText(parts[1]))
+        n = as_int_in_range(f"{name} (number of points)", NumberText(parts[2]), 1, MAX_AXIS)
         log = len(parts) == 4 and parts[3] == "log"
         if log and not (lo > 0 and hi > 0):
             raise ParameterError(f"{name}: a log range needs lo, hi > 0 (got {text!r})")
         return GridSpec(text, n, _range=(lo, hi, n, log))
-    values = tuple(as_finite(name, p) for p in text.split(","))
+    values = tuple(as_finite(name, NumberText(p)) for p in text.split(","))
     return GridSpec(text, len(values), _values=values)
 
 
