@@ -14,9 +14,9 @@ units of t_osc (see :class:`CriticalEquation`).
 from ._compare import compare_trajectory, growth_vs_gamma, quadratic_f_error
 from ._constants import PAPER_VALUES, PaperValues
 from ._float64 import FLOAT64_FLOOR, Float64Solution
-from ._maxima import METHODS, Extremum, envelope, phase_optimal_max, solution, temporal_max
+from ._maxima import SOLUTION_METHODS, Extremum, envelope, phase_optimal_max, solution, temporal_max
 from ._ode import solve_dop853, solve_mpmath
-from ._precision import MIN_DIGITS, cancellation_digits, confirm, working_dps
+from ._precision import MAX_DIGITS, MIN_DIGITS, cancellation_digits, confirm, working_dps
 from ._scaling import CriticalEquation
 from ._series import slow_series, slow_series_coefficients
 from ._solution import (
@@ -37,7 +37,8 @@ __all__ = [
     "Extremum",
     "FLOAT64_FLOOR",
     "Float64Solution",
-    "METHODS",
+    "SOLUTION_METHODS",
+    "MAX_DIGITS",
     "MIN_DIGITS",
     "PAPER_VALUES",
     "PaperValues",

@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from truss.codegen import coefficients
+from truss.codegen import coefficient_values
 from truss.constants import BETA, L0C
 from truss.dynamics import phase_envelope, simulate
 
@@ -38,7 +38,7 @@ def natural_scale(cr) -> tuple[float, float]:
 
 
 def _coefficients(beta, l0c):
-    return coefficients(beta, l0c)
+    return coefficient_values(beta, l0c)
 
 
 def quadratic_f_error(cr, *, beta=BETA, l0c=L0C, n=801) -> dict:

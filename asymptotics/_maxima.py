@@ -24,16 +24,24 @@ from ._float64 import Float64Solution, homogeneous
 from ._ode import solve_dop853
 from ._solution import CriticalSolution
 
-__all__ = ["METHODS", "Extremum", "temporal_max", "phase_optimal_max", "envelope", "solution"]
+__all__ = [
+    "SOLUTION_METHODS",
+    "Extremum",
+    "temporal_max",
+    "phase_optimal_max",
+    "envelope",
+    "solution",
+]
 
 #: How the critical equation is solved: its closed form at a chosen precision (mpmath), or the
 #: float64 fundamental system (:mod:`asymptotics._float64`), trusted to ``FLOAT64_FLOOR``.
-METHODS = ("closed-form", "float64")
+SOLUTION_METHODS = ("closed-form", "float64")
 
 
 def solution(c, tau_i, *, convention="consistent", digits=16, basis="real", method="closed-form"):
-    """The solution from τ = −τ_i by ``method`` (:data:`METHODS`): a :class:`CriticalSolution`
-    at ``digits`` digits in ``basis``, or a :class:`Float64Solution` (``digits`` unused)."""
+    """The solution from τ = −τ_i by ``method`` (:data:`SOLUTION_METHODS`): a
+    :class:`CriticalSolution` at ``digits`` digits in ``basis``, or a :class:`Float64Solution`
+    (``digits`` unused)."""
     if method == "float64":
         return Float64Solution(c, tau_i, convention=convention)
     return CriticalSolution(c, tau_i, convention=convention, digits=digits, basis=basis)
@@ -210,8 +218,8 @@ def phase_optimal_max(
 
     By default the interval is one period of the phase τ_i²/2 of the free oscillation:
     tau_i_hi = sqrt(tau_i_lo² + 4π). A scan (float64) is refined by a bounded scalar search on
-    the solution of ``method`` (:data:`METHODS`: the closed form at ``digits`` in ``basis``, or
-    the float64 solution). Returns (tau_i, Extremum).
+    the solution of ``method`` (:data:`SOLUTION_METHODS`: the closed form at ``digits`` in
+    ``basis``, or the float64 solution). Returns (tau_i, Extremum).
     """
     lo = as_positive("tau_i", tau_i_lo)
     hi = math.sqrt(lo * lo + 4 * math.pi) if tau_i_hi is None else as_positive("tau_i_hi", tau_i_hi)

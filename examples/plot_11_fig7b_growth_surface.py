@@ -20,7 +20,7 @@ rest at μ0 = 0.35 as the rod, the default window ``"first-stroke"``, rates per 
 t_osc beyond the snap the truss's |ψ_A| is often still growing, so that window would measure
 its own length). The rod's G is
 θ_max/δα, the truss's max|ψ_A|/δα̂; they are different geometric measures of the asymmetry (the
-rod-versus-truss check maps them with a factor c, see :func:`truss.rod.check`).
+rod-versus-truss check maps them with a factor c, see :func:`truss.rod.compare_with_truss`).
 
 **Differences**: the surface is drawn as one curve per γ. Beyond the missing data, δα̂ = 0.2
 is not small: the quartic (not the linear) truss is used, and the collapse by δα of Fig. 3 no

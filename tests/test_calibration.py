@@ -37,7 +37,7 @@ def test_calibration_reproduces_the_rods_thresholds_to_its_mesh_error(cal):
     assert 0 < cal.mu_c.error < 1e-3 and 0 < cal.mu_star.error < 1e-3
     # the uncertainty of β and L0C is that of the thresholds propagated: moving μ_c by its
     # error moves the fit by no more than the stated uncertainty
-    b2, l2 = statics.calibrate(cal.mu_c.value + cal.mu_c.error, cal.mu_star.value)
+    b2, l2 = statics.truss_for_thresholds(cal.mu_c.value + cal.mu_c.error, cal.mu_star.value)
     assert abs(b2 - cal.beta.value) <= cal.beta.error * (1 + 1e-9)
     assert abs(l2 - cal.l0c.value) <= cal.l0c.error * (1 + 1e-9)
 

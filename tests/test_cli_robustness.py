@@ -134,6 +134,7 @@ def computations(monkeypatch):
     """Replace the expensive entry points of ``vmtruss sweep`` (the sweep and its workers) and
     ``vmtruss run`` (each section of the scene) by stubs that record their call and raise; the
     list of calls is returned. A command that checks its output path first never calls them."""
+    import truss.cli._sweep
     import truss.job
     import truss.sweeps
 
@@ -152,6 +153,9 @@ def computations(monkeypatch):
         (truss.job, "run_section"),
     ]:
         monkeypatch.setattr(module, name, stub(f"{module.__name__}.{name}"))
+        # the command modules hold their own references to what they call
+        if hasattr(truss.cli._sweep, name):
+            monkeypatch.setattr(truss.cli._sweep, name, stub(f"{module.__name__}.{name}"))
     return calls
 
 

@@ -9,15 +9,20 @@ import json
 
 import truss
 from truss.cli import main
+from truss.scenes import load_scene
 
 
 # --------------------------------------------------------------------------- vmtruss run
-def _stub_section(name, table, model, outdir, accuracy=None, *, progress=None):
-    if progress is not None:
-        for i in range(1, 4):
-            progress(i, 3)
+def _stub_section(name, config, context, outdir):
     (outdir / f"{name}.txt").write_text(name)
     return {"files": [f"{name}.txt"], "choices": []}
+
+
+def _stub_section_with_steps(name, config, context, outdir):
+    if name == "statics":  # the one section of the stub that reports its steps
+        for i in range(1, 4):
+            context.step(i, 3)
+    return _stub_section(name, config, context, outdir)
 
 
 def test_run_reports_each_section_as_it_starts_and_ends(tmp_path, monkeypatch, capsys):
@@ -26,7 +31,7 @@ def test_run_reports_each_section_as_it_starts_and_ends(tmp_path, monkeypatch, c
     assert main(["run", "--out", "res"]) == 0
     out = capsys.readouterr()
     assert out.out.strip() == str((tmp_path / "res").resolve())  # stdout: the folder only
-    sections = list(truss.load_scene("default").sections)
+    sections = list(load_scene("default").sections)
     want = []
     for name in sections:
         want += [f"vmtruss run: section {name} ...", f"vmtruss run: section {name} ... done in"]
@@ -46,8 +51,7 @@ def test_a_section_that_reports_progress_gets_a_bar(tmp_path, monkeypatch, capsy
     from truss.cli._run import SectionProgress
 
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr("truss.job.run_section", _stub_section)
-    monkeypatch.setattr("truss.job._takes", lambda name, parameter: name == "statics")
+    monkeypatch.setattr("truss.job.run_section", _stub_section_with_steps)
     events = []
     stream = io.StringIO()
     show = SectionProgress(stream)
@@ -56,7 +60,7 @@ def test_a_section_that_reports_progress_gets_a_bar(tmp_path, monkeypatch, capsy
         events.append((name, event, value if event != "done" else "s"))
         show(name, event, value)
 
-    truss.job.run_scene(truss.load_scene("default"), tmp_path / "res", progress=record)
+    truss.job.run_scene(load_scene("default"), tmp_path / "res", progress=record)
     first = [e for e in events if e[0] == "statics"]
     assert first == [("statics", "start", None)] + [
         ("statics", "step", (i, 3)) for i in (1, 2, 3)
@@ -66,4 +70,4 @@ def test_a_section_that_reports_progress_gets_a_bar(tmp_path, monkeypatch, capsy
     text = stream.getvalue()
     assert "section statics:" in text and "/3 [" in text  # the tqdm bar of the statics section
     starts = [n for n, e, _ in events if e == "start"]
-    assert starts == list(truss.load_scene("default").sections)
+    assert starts == list(load_scene("default").sections)

@@ -80,7 +80,7 @@ def _startup_amplitude(rate, protocol):
     t = np.linspace(0, 9 * 0.999, 300)
     z = r.trajectory.reduced(t)
     mu = P.mu_of_t(t, 0.5, rate, protocol)
-    coef = codegen.coefficients()
+    coef = codegen.coefficient_values()
     eq = np.array([statics.symmetric_equilibria(m, coef)["inverted"] for m in mu])
     return np.max(np.abs(z[0] - eq))
 

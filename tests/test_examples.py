@@ -340,7 +340,7 @@ def test_example_rod(run_example, monkeypatch):
         assert f"theta_max = {r.theta_max:.4f} rad, mu_snap = {r.mu_snap:.3f}" in out
     # the start is the static inverted equilibrium (independent Newton solve); fast unloading
     # keeps its asymmetry (θ_max is the initial |θ|), slow unloading grows it several-fold
-    theta0 = abs(rod.equilibrium(arch, 0.35)["theta"])
+    theta0 = abs(rod.arch_equilibrium(arch, 0.35)["theta"])
     slow, mid, fast = runs
     assert mid.theta_max == pytest.approx(theta0, rel=1e-9)
     assert fast.theta_max == pytest.approx(theta0, rel=1e-9)

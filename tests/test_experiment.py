@@ -124,8 +124,8 @@ def test_rod_check_is_bit_identical_through_the_object_and_keywords():
     small = dict(
         rates=(0.5,), forces=(1.0,), dalpha_growth=(0.001,), n_phase=1, n_nodes=31, dt=0.01
     )
-    a = rod.check(mu0=0.36, model="quartic", **small)
-    b = rod.check(Experiment(mu0=0.36, model="quartic"), **small)
+    a = rod.compare_with_truss(mu0=0.36, model="quartic", **small)
+    b = rod.compare_with_truss(Experiment(mu0=0.36, model="quartic"), **small)
     assert json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)
     assert a["settings"]["truss_model"] == "quartic" and a["settings"]["mu0"] == 0.36
     # the shallow-arch closed forms are computed, not quoted: mu_c = 1/4 exactly,

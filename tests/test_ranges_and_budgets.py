@@ -153,7 +153,7 @@ def test_rod_coarse_mesh_names_n_nodes():
     coarse = rod.ArchSpec(alpha=0.1, n_nodes=11)
     for fn in (rod.fold_mu, rod.critical_mu):
         _raises("n_nodes", lambda fn=fn: fn(coarse))
-    _raises("n_nodes", lambda: rod.equilibrium(coarse, 0.28))
+    _raises("n_nodes", lambda: rod.arch_equilibrium(coarse, 0.28))
     # 21 nodes: the static solve fails at mu = 0.3 but the branch exists there
     mid = rod.ArchSpec(alpha=0.1, n_nodes=21)
     fold = rod.fold_mu(mid)

@@ -10,8 +10,8 @@ import pytest
 from truss import ParameterError, phase_envelope, simulate
 from truss.rod import (
     ArchSpec,
-    check,
-    equilibrium,
+    arch_equilibrium,
+    compare_with_truss,
     shallow_bifurcation,
     shallow_fold,
 )
@@ -50,7 +50,7 @@ def _leaves(x, path=""):
 
 @pytest.fixture(scope="module")
 def small_check():
-    return check(
+    return compare_with_truss(
         rates=(0.5,),
         forces=(2.0,),
         n_phase=1,
@@ -64,7 +64,7 @@ def small_check():
 
 
 def test_check_has_a_finite_value_everywhere(small_check):
-    # check() turns non-finite numbers into None (JSON null): none may be left here
+    # compare_with_truss() turns non-finite numbers into None (JSON null): none may be left here
     bad = [p for p, v in _leaves(small_check) if v is None or (isinstance(v, float) and not v == v)]
     assert bad == []
     json.dumps(small_check, allow_nan=False)
@@ -96,7 +96,7 @@ def test_check_mapping_and_truss_runs(small_check):
     m = out["mapping"]["at_mu0"]
     # the rod's static response to the imperfection, recomputed from the rod
     a = ArchSpec(n_nodes=41, dalpha=1e-3)
-    th = equilibrium(a, 0.35)["theta"] / a.delta_alpha
+    th = arch_equilibrium(a, 0.35)["theta"] / a.delta_alpha
     assert m["rod_theta_per_dalpha"] == pytest.approx(th, rel=1e-12)
     # the truss's (linear model): ψ_A = a0 δα̂/(2f) at the inverted state, with the printed
     # coefficients and ψ_S the most negative root of the equilibrium cubic

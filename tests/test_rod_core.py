@@ -276,12 +276,12 @@ def test_inverted_state_is_found_on_every_mesh_from_11_nodes():
     # the static solve must not depend on luck: from 11 nodes up the stable inverted state is
     # found at every μ0 (once failed at 21 nodes and μ0 = 0.6, and at 15 nodes and μ0 = 0.35,
     # with 11 and 41 nodes working), and its height converges in the mesh (O(ℓ²))
-    from truss.rod import equilibrium
+    from truss.rod import arch_equilibrium
 
     for mu0 in (0.35, 0.45, 0.6, 0.8, 1.0):
-        fine = equilibrium(ArchSpec(n_nodes=61), mu0)["h"]
+        fine = arch_equilibrium(ArchSpec(n_nodes=61), mu0)["h"]
         for n in (11, 13, 15, 21, 25, 31, 41):
-            eq = equilibrium(ArchSpec(n_nodes=n), mu0)
+            eq = arch_equilibrium(ArchSpec(n_nodes=n), mu0)
             assert eq["negative_eigenvalues"] == 0 and eq["h"] < 0
             assert abs(eq["h"] / fine - 1) <= 10.0 / (n - 1) ** 2, (n, mu0)
     r = run(ArchSpec(n_nodes=21), Protocol(mu0=0.6, window="snap"))

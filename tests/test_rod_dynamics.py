@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from truss import _rodcore as rc
-from truss.rod import ArchSpec, Protocol, equilibrium, modes, run
+from truss.rod import ArchSpec, Protocol, arch_equilibrium, modes, run
 from truss.rod._core import make_config
 
 TS = 0.108
@@ -28,7 +28,7 @@ def _orders(values):
 
 
 def _modal_v0(arch):
-    eq = equilibrium(arch, 0.35)
+    eq = arch_equilibrium(arch, 0.35)
     md = modes(arch, eq["hessian_band"], k=2, t_star=TS)
     phi = md["vectors"][:, 0] + md["vectors"][:, 1]  # lowest antisymmetric + symmetric modes
     return 0.1 * phi / np.abs(phi).max(), md
@@ -80,7 +80,7 @@ def _free_run(arch, scheme, dt, t_end, *, force=0.0, v0=None):
 
 def test_newmark_conserves_energy_over_many_periods():
     arch = ArchSpec(n_nodes=41)
-    eq = equilibrium(arch, 0.35)
+    eq = arch_equilibrium(arch, 0.35)
     md = modes(arch, eq["hessian_band"], k=2, t_star=TS)
     # a finite-amplitude mix of the two lowest modes (θ up to 0.02 rad ≈ α/5: nonlinear regime)
     phi = md["vectors"][:, 0] + md["vectors"][:, 1]
@@ -103,7 +103,7 @@ def test_newmark_conserves_energy_over_many_periods():
 
 def test_implicit_euler_decay_matches_its_amplification_factor():
     arch = ArchSpec(n_nodes=41)
-    eq = equilibrium(arch, 0.35)
+    eq = arch_equilibrium(arch, 0.35)
     md = modes(arch, eq["hessian_band"], k=2, t_star=TS)
     omega, phi = md["omega"][0], md["vectors"][:, 0]
     dt = 0.05  # t*

@@ -22,7 +22,7 @@ def test_closed_form_equilibria_are_zeros_of_generated_rhs(model):
     # The cubic g(ψ) = 0 of the closed forms and the generated equations must agree, which also
     # pins the sign convention of ψ_S (inverted state ψ_S < 0). Residual ~ rounding (1e-15).
     mod = codegen.load_model(model)
-    coef = codegen.coefficients(BETA, L0C)
+    coef = codegen.coefficient_values(BETA, L0C)
     for mu in (0.26, 0.3, 0.5):
         roots = cf.symmetric_equilibria(mu, coef)
         assert roots["inverted"] < roots["saddle"] < 0 < roots["natural"]
@@ -72,7 +72,7 @@ def test_mu_star_closed_form_vs_continuation_vs_eigenvalue():
 
 
 def test_periods_closed_form_vs_generated_jacobian_and_t_osc():
-    coef = codegen.coefficients(BETA, L0C)
+    coef = codegen.coefficient_values(BETA, L0C)
     m_s, m_a = cf.modal_masses(codegen.load_model("quartic").kinetic, _params(0.25))
     for state in ("inverted", "natural"):
         eq = statics.equilibrium(0.3, state=state)
@@ -115,7 +115,7 @@ def test_imperfect_fold_symmetric_and_two_thirds_law():
 
 
 def test_calibration_reproduces_targets_by_continuation():
-    b, lc = statics.calibrate(0.25, 0.247)
+    b, lc = statics.truss_for_thresholds(0.25, 0.247)
     # independent check by continuation at the calibrated parameters
     br = statics.branch(0.35, mu_min=0.2, model="quartic", beta=b, l0c=lc)
     got = {s.kind: s.mu for s in br.special}
@@ -174,7 +174,7 @@ def test_closed_forms_in_beta_and_l0c(rng):
     # μ* = (4β + 3·2^{1/3}β^{2/3})/(2(L+2)). The pitchfork is on the inverted branch iff ψ_c < ψ*.
     n_pitch = n_fold = 0
     for beta, lc in zip(rng.uniform(0.05, 0.3, 12), rng.uniform(0.3, 1.5, 12), strict=True):
-        coef = codegen.coefficients(beta, lc)
+        coef = codegen.coefficient_values(beta, lc)
         mu_s, psi_s = cf.fold_closed_form(coef)
         assert psi_s == pytest.approx(-((beta / 2) ** (1 / 3)), rel=1e-13)
         assert mu_s == pytest.approx(

@@ -15,8 +15,8 @@ from truss.dynamics import simulate
 from truss.sweeps import (
     growth_surface,
     load_netcdf,
+    max_over_phase,
     parse_grid,
-    phase_envelope,
     phase_grid,
     save_netcdf,
     sweep,
@@ -90,9 +90,9 @@ def test_phase_does_not_matter_without_precursor(ds):
     np.testing.assert_array_equal(v, np.broadcast_to(v[..., :1], v.shape))
 
 
-def test_phase_envelope(ds):
+def test_max_over_phase(ds):
     # against the envelope of the dynamics API (one simulation per phase, not the batch)
-    env = phase_envelope(ds)
+    env = max_over_phase(ds)
     assert env["max_abs_psi_a"].dims == ("rate", "dalpha", "gamma")
     for i, rate in enumerate(RATES):
         for j, d in enumerate(DALPHAS):
@@ -117,7 +117,7 @@ def test_growth_surface_matches_sweep_envelope():
     g = growth_surface([0.05, 0.3], [0.0, 2.0], dalpha=0.01, nphase=3, progress=False)
     assert g.dims == ("rate", "gamma") and g.name == "G"
     ds = sweep([0.05, 0.3], phase=phase_grid(3), dalpha=0.01, gamma=[0.0, 2.0], progress=False)
-    np.testing.assert_array_equal(g.values, phase_envelope(ds)["growth"].values[:, 0, :])
+    np.testing.assert_array_equal(g.values, max_over_phase(ds)["growth"].values[:, 0, :])
 
 
 def test_netcdf_round_trip_and_atomic_write(ds, tmp_path, monkeypatch):

@@ -30,7 +30,7 @@ def _normalised(a, b):
 def _independent_ends(exp: Experiment) -> dict:
     """t_snap and the ends of the three windows (natural time) from solve_ivp's events."""
     mod = codegen.load_model(exp.model)
-    c = codegen.coefficients(exp.beta, exp.l0c)
+    c = codegen.coefficient_values(exp.beta, exp.l0c)
     r, mu0 = exp.rate_natural, exp.mu0
     rest = [{"dalpha": exp.dalpha, "beta": exp.beta, "l0c": exp.l0c}[n] for n in mod.PARAMS[1:]]
 

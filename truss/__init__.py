@@ -27,7 +27,7 @@ The packages, in layers from the bottom up (a module imports only from its own l
 
 One :class:`Experiment` (``truss.Experiment``, frozen, with ``replace(...)``) describes an
 unloading experiment and is carried through ``simulate``, ``critical_rate``, ``phase_envelope``,
-``truss.sweeps.sweep`` and ``truss.rod.check``.
+``truss.sweeps.sweep`` and ``truss.rod.compare_with_truss``.
 
 Conventions: natural time ``t̂ = α√(k/m)·t``; the paper's time ``t̃ = t̂/t_osc``; rates say their
 unit (``time_unit="t_osc"`` or ``"natural"``); angles are multiples of the clamp angle α.

@@ -117,7 +117,7 @@ def _add_solution_options(p) -> None:
 def _digits(text: str) -> int:
     """``--digits``: the closed forms' precision range, less the confirmation's extra digits."""
     # asymptotics loads mpmath: imported when --digits is given, not when the parser is built
-    from asymptotics._precision import MAX_DIGITS, MIN_DIGITS
+    from asymptotics import MAX_DIGITS, MIN_DIGITS  # lazy: asymptotics loads mpmath
 
     try:
         return as_int_in_range(
@@ -130,7 +130,7 @@ def _digits(text: str) -> int:
 def _run(args) -> int:
     """Solve the critical equation, find and confirm its maxima, and print them."""
     # asymptotics loads mpmath: only when the command runs
-    from asymptotics import CriticalSolution
+    from asymptotics import CriticalSolution  # lazy: loads mpmath
 
     eq = _equation(args)
     if not args.tau_end > -args.tau_i:
@@ -154,7 +154,7 @@ def _run(args) -> int:
 
 def _equation(args):
     """The critical equation of ``--c``, ``--source paper`` or the truss's trajectory."""
-    from asymptotics import CriticalEquation  # loads mpmath
+    from asymptotics import CriticalEquation  # lazy: loads mpmath
 
     if args.c is not None:
         return CriticalEquation(c=args.c, source="explicit")
@@ -170,7 +170,7 @@ def _equation(args):
 
 def _start(args, eq) -> float:
     """τ_i: ``--tau-i``, or with ``--phase-optimal`` the start of the largest maximum."""
-    from asymptotics import phase_optimal_max  # loads mpmath
+    from asymptotics import phase_optimal_max  # lazy: loads mpmath
 
     if not args.phase_optimal:
         return args.tau_i
@@ -188,7 +188,7 @@ def _start(args, eq) -> float:
 
 def _maxima(args, eq, tau_i, sol, hi) -> dict:
     """The maxima of φ_δα̂, |φ_osc| and ψ, confirmed at the higher precision of ``hi``."""
-    from asymptotics import temporal_max  # loads mpmath
+    from asymptotics import temporal_max  # lazy: loads mpmath
 
     da = temporal_max(sol, "phi_da", tau_end=args.tau_end)
     osc = temporal_max(sol, "phi_osc", tau_end=args.tau_end, absolute=True)

@@ -43,7 +43,7 @@ def register(subparsers) -> None:
 def figure_suffixes() -> tuple[str, ...]:
     """The file suffixes of the figure formats matplotlib's Agg canvas writes."""
     # matplotlib is heavy: imported only when --plot is given
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.backends.backend_agg import FigureCanvasAgg  # lazy: matplotlib
 
     return tuple(f".{ext}" for ext in FigureCanvasAgg.get_supported_filetypes())
 
@@ -67,7 +67,7 @@ def _main(args) -> int:
 
     rows = measure_work_precision(quick=args.quick, paths=args.paths, progress=progress)
     if plot is not None:
-        from ..report.bench import work_precision_figure  # loads matplotlib
+        from ..report.bench import work_precision_figure  # lazy: loads matplotlib
 
         work_precision_figure([r.as_dict() for r in rows], plot)
     if args.json:

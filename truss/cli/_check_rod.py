@@ -129,10 +129,10 @@ def _fmt(v):
 
 def _main(args) -> int:
     """Run the matched scenarios and the calibrated comparison, and print them."""
-    from ..rod import RodSolverError, check  # loads mpmath: only when run
+    from ..rod import RodSolverError, compare_with_truss  # lazy: loads mpmath, only when run
 
     try:
-        out = check(
+        out = compare_with_truss(
             Experiment(model=args.model),
             alpha=args.alpha,
             n_nodes=args.nodes,

@@ -73,9 +73,9 @@ def _main(args) -> int:
 
 def _latex() -> str:
     """The reduced energy, the slaved widths and the equations of motion in LaTeX."""
-    import sympy as sp  # heavy: only for --latex
+    import sympy as sp  # lazy: heavy, only for --latex
 
-    from ..symbolic import (  # imports sympy
+    from ..symbolic import (  # lazy: imports sympy
         coefficients,
         equations_of_motion,
         paper_form,

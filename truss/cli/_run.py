@@ -91,7 +91,7 @@ def _shows_progress(args) -> bool:
 def _main(args) -> int:
     """Run the scene and print the results folder (or the summary)."""
     # truss.job renders figures: it loads matplotlib, so only when the command runs
-    from ..job import run_scene
+    from ..job import run_scene  # lazy: the report loads matplotlib
 
     scene = load_scene(args.scene)
     outdir = args.out if args.out is not None else pathlib.Path("results") / scene.name

@@ -105,7 +105,7 @@ def _results(args) -> dict:
             "mu_star": got.get("fold"),
         }
     if args.calibrate:
-        b, lc = statics.calibrate(0.25, 0.247, guess=(args.beta, args.l0c))
+        b, lc = statics.truss_for_thresholds(0.25, 0.247, guess=(args.beta, args.l0c))
         out["calibrated"] = {"beta": b, "l0c": lc, "mu_c": 0.25, "mu_star": 0.247}
     return out
 

@@ -17,7 +17,7 @@ from ..sweeps import (
     SWEEP_DEFAULTS,
     as_executor,
     export_netcdf,
-    phase_envelope,
+    max_over_phase,
     phase_grid,
     rod_definition,
     run_sweep,
@@ -323,7 +323,7 @@ def _check_truss_points(d) -> None:
 
 def _rod_definition(args, phases):
     """The rod sweep's definition, every point checked (see :func:`_check_rod_points`)."""
-    from ..rod import ArchSpec, Protocol  # loads mpmath: only for --model rod
+    from ..rod import ArchSpec, Protocol  # lazy: loads mpmath, only for --model rod
 
     arch_kw = {"alpha": args.alpha, "n_nodes": args.nodes, "extensibility": args.extensibility}
     proto_kw = {"mu0": args.mu0, "dt": args.dt, "window": args.window or "snap"}
@@ -359,8 +359,10 @@ def _rod_definition(args, phases):
 def _check_rod_points(d) -> None:
     """What fails every point of a rod grid before its time loop starts: the mesh of the mesh
     error estimate, and the inverted equilibrium at mu0 of the largest imperfections."""
-    from ..rod import equilibrium  # loads mpmath: only for --model rod
-    from ..rod._run import MESH_ERROR_MIN_NODES
+    from ..rod import (  # lazy: loads mpmath, only for --model rod
+        MESH_ERROR_MIN_NODES,
+        arch_equilibrium,
+    )
 
     t = d.template
     if t.mesh_error and t.arch.n_nodes < MESH_ERROR_MIN_NODES:
@@ -370,7 +372,7 @@ def _check_rod_points(d) -> None:
         )
     for dalpha in _extremes(d.dalpha):
         try:
-            equilibrium(dataclasses.replace(t.arch, dalpha=dalpha), t.protocol.mu0)
+            arch_equilibrium(dataclasses.replace(t.arch, dalpha=dalpha), t.protocol.mu0)
         except ParameterError as exc:
             raise ParameterError(f"--dalpha {dalpha:g} is refused: {exc}") from None
 
@@ -429,7 +431,7 @@ def _run(args, d, kind, rod: bool):
     finally:
         executor.close()
     ds = run.dataset()
-    env = phase_envelope(ds) if args.envelope and not rod else None
+    env = max_over_phase(ds) if args.envelope and not rod else None
     to_save = ds
     if env is not None:
         to_save = ds.assign(

@@ -25,7 +25,7 @@ from __future__ import annotations
 from ._models import (
     MODELS,
     REDUCED_MODELS,
-    coefficients,
+    coefficient_values,
     is_reduced,
     load_coefficients,
     load_model,
@@ -36,7 +36,7 @@ __all__ = [
     "MODELS",
     "REDUCED_MODELS",
     "check",
-    "coefficients",
+    "coefficient_values",
     "generate",
     "is_reduced",
     "load_coefficients",

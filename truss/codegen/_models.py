@@ -16,7 +16,7 @@ from ..validation import ParameterError, as_choice, as_finite, as_positive
 __all__ = [
     "MODELS",
     "REDUCED_MODELS",
-    "coefficients",
+    "coefficient_values",
     "is_reduced",
     "load_coefficients",
     "load_model",
@@ -57,7 +57,7 @@ def _coefficients(beta: float, l0c: float) -> dict:
     return {k: float(v) for k, v in mod.coefficients(beta, l0c).items()}
 
 
-def coefficients(beta: float = BETA, l0c: float = L0C) -> dict:
+def coefficient_values(beta: float = BETA, l0c: float = L0C) -> dict:
     """Coefficients a0..a4, b1..b4 of the reduced energy (generated from the symbolic layer).
 
     Parameters

@@ -129,7 +129,7 @@ def _state_at_mu0(key, mu_s: float, r: float) -> np.ndarray:
     if mu_s == mu0:
         return y_s
     p = codegen.param_vector(model, mu=mu_s, dalpha=dalpha, beta=beta, l0c=l0c, alpha=alpha)
-    c = codegen.coefficients(beta, l0c)
+    c = codegen.coefficient_values(beta, l0c)
     return integrate_segment(
         model,
         y_s,
@@ -146,7 +146,7 @@ def _state_at_mu0(key, mu_s: float, r: float) -> np.ndarray:
 def _step(key, mu_s: float) -> float:
     """Difference step in μ: small against the distance to the loss of the inverted state."""
     model, mu0, dalpha, beta, l0c, alpha = key
-    mu_loss, _ = statics.loss_of_inverted_state(codegen.coefficients(beta, l0c))
+    mu_loss, _ = statics.loss_of_inverted_state(codegen.coefficient_values(beta, l0c))
     return min(0.02, 0.05 * (mu_s - mu_loss))
 
 

@@ -5,9 +5,10 @@ the truss (model level, β, L0C, the clamp angle α of the exact model, the time
 the loading (μ0, the rate and the start protocol), the imperfection and the precursor, the
 window of the reported maximum, and the numerical settings. Every public entry point
 (:func:`truss.dynamics.simulate`, :func:`~truss.dynamics.critical_rate`,
-:func:`~truss.dynamics.phase_envelope`, :func:`truss.sweeps.sweep`, :func:`truss.rod.check` and
-the command line) builds one from its keywords or accepts one; the model's parameter vector,
-coefficients and start state are derived once per object.
+:func:`~truss.dynamics.phase_envelope`, :func:`truss.sweeps.sweep`,
+:func:`truss.rod.compare_with_truss` and the command line) builds one from its keywords or
+accepts one; the model's parameter vector, coefficients and start state are derived once per
+object.
 
 The definitions of the protocols, the precursor and the windows are in
 :mod:`truss.dynamics._protocols` (see the *Conventions* page of the documentation).
@@ -269,7 +270,7 @@ class Experiment:
         default="linear",
         metadata=_option(
             "model level (default {default})",
-            choices=statics.MODELS,
+            choices=codegen.MODELS,
             describe={"linear": "linear: the paper's dyn1B/dyn2B"},
         ),
     )
@@ -444,7 +445,7 @@ class Experiment:
     @cached_property
     def coefficients(self) -> dict:
         """a0…a4, b1…b4 of the reduced energy at (β, L0C)."""
-        return codegen.coefficients(self.beta, self.l0c)
+        return codegen.coefficient_values(self.beta, self.l0c)
 
     @cached_property
     def _param_template(self) -> tuple[tuple, int]:

@@ -4,8 +4,8 @@ For one arch (α, extensibility) the rod's thresholds are measured on two meshes
 ``2n − 1`` nodes, ℓ halved) and extrapolated by Richardson (second order in ℓ): μ_c (the loss
 of stability of the inverted branch, :func:`truss.rod.critical_mu`) and μ* (its fold,
 :func:`truss.rod.fold_mu`). β and L0C are the values for which the truss's closed forms give
-the same μ_c and μ* (:func:`truss.statics.calibrate`); their uncertainty is the mesh error of
-μ_c and μ* propagated through the calibration (one-sided differences, added in quadrature).
+the same μ_c and μ* (:func:`truss.statics.truss_for_thresholds`); their uncertainty is the mesh
+error of μ_c and μ* propagated through the calibration (one-sided differences, added in quadrature).
 
 Time unit: one period of the same mode in both models, the mode chosen by ``time_unit_mode``
 (of the natural state at μ = 1/4, where the paper defines t* and t_osc):
@@ -38,7 +38,7 @@ import numpy as np
 from .. import dynamics, statics
 from ..validation import ParameterError, as_choice, as_in_range, as_int_in_range
 from ._model import ArchSpec
-from ._run import critical_mu, equilibrium, fold_mu, inverted_branch, modes
+from ._run import arch_equilibrium, critical_mu, fold_mu, inverted_branch, modes
 
 __all__ = ["Calibration", "Measured", "TIME_UNIT_MODES", "calibrate"]
 
@@ -195,7 +195,7 @@ def _rod_periods(alpha, extensibility, n) -> dict:
     """Periods (L²√(ρA/B)) of the lowest symmetric and antisymmetric modes of the rod's natural
     state at μ = 1/4."""
     a = ArchSpec(alpha=alpha, extensibility=extensibility, n_nodes=n)
-    eq = equilibrium(a, 0.25, branch="natural")
+    eq = arch_equilibrium(a, 0.25, branch="natural")
     md = modes(a, eq["hessian_band"], k=4, t_star=1.0)
     out = {}
     for mode, sign in (("symmetric", 1.0), ("antisymmetric", -1.0)):
@@ -211,7 +211,7 @@ def _truss_periods(beta, l0c) -> dict:
 
 def _fit(mu_c: float, mu_star: float) -> tuple[float, float]:
     try:
-        return statics.calibrate(mu_c, mu_star)
+        return statics.truss_for_thresholds(mu_c, mu_star)
     except RuntimeError as exc:
         raise ParameterError(
             f"no truss (beta, l0c) reproduces the rod's mu_c = {mu_c:.6g}, mu* = {mu_star:.6g}: "
@@ -278,7 +278,7 @@ def calibrate(
             continue
         b2, l2 = _fit(mu_c.value + dc, mu_star.value + ds)
         db, dl = math.hypot(db, b2 - beta), math.hypot(dl, l2 - l0c)
-    how = "rod mesh error of mu_c, mu* through statics.calibrate"
+    how = "rod mesh error of mu_c, mu* through statics.truss_for_thresholds"
     p1, p2 = (_rod_periods(alpha, extensibility, n) for n in (n1, n2))
     rod_periods = {k: _richardson(p1[k], p2[k], ratio) for k in TIME_UNIT_MODES}
     truss_periods = _truss_periods(beta, l0c)

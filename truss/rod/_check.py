@@ -47,6 +47,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import dynamics, statics
+from ..codegen import MODELS
 from ..constants import BETA, L0C, T_STAR
 from ..validation import ParameterError, as_choice, as_in_range, as_int_in_range, as_positive
 from ._calibration import MIN_NODES as CALIBRATION_MIN_NODES
@@ -55,16 +56,16 @@ from ._core import RodWarning
 from ._model import ArchSpec, Protocol
 from ._run import (
     antisymmetric_period,
+    arch_equilibrium,
     critical_mu,
-    equilibrium,
     fold_mu,
     inverted_branch,
     run,
 )
 from ._shallow import shallow_bifurcation, shallow_fold
-from ._validity import MODELS, _warn_once, grade_table, validity_map
+from ._validity import _warn_once, grade_table, validity_map
 
-__all__ = ["check", "mapping_factor", "CHECK_DEFAULTS"]
+__all__ = ["compare_with_truss", "mapping_factor", "CHECK_DEFAULTS"]
 
 #: The truss experiment of the check where it differs from :class:`truss.Experiment`'s defaults.
 CHECK_DEFAULTS = {"protocol": "rest"}
@@ -85,7 +86,7 @@ def mapping_factor(
     """
     a = ArchSpec(**{**arch.__dict__, "dalpha": dalpha})
     if mu >= 0.35:
-        th = equilibrium(a, mu)["theta"] / (a.alpha * dalpha)
+        th = arch_equilibrium(a, mu)["theta"] / (a.alpha * dalpha)
     else:  # continued from μ = 0.35 (Newton from the shallow shape can fail near the fold)
         path = inverted_branch(a, list(np.linspace(0.35, mu, 9)))
         if len(path["mu"]) < 9:
@@ -137,7 +138,7 @@ class _Setup:
         return _rod_envelope(arch, kw, self.n_phase, self.t_a)
 
 
-def check(
+def compare_with_truss(
     experiment=None,
     /,
     *,

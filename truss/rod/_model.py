@@ -44,7 +44,7 @@ __all__ = [
     "RodResult",
     "LOADINGS",
     "SCHEMES",
-    "WINDOWS",
+    "ROD_WINDOWS",
     "T_STAR",
     "DT_MIN",
 ]
@@ -53,7 +53,7 @@ __all__ = [
 T_STAR = _T_STAR
 LOADINGS = ("symmetric", "one-end")
 SCHEMES = ("newmark", "implicit-euler")
-WINDOWS = ("to-snap", "snap", "through-snap")
+ROD_WINDOWS = ("to-snap", "snap", "through-snap")
 #: Smallest time step (t* units). Newmark's acceleration a = 4 (q − q_pred)/Δt² carries a
 #: round-off of ~4 ε_mach |q| / Δt², which grows past the truncation error below ~1e-6 t*
 #: (measured on 21 nodes: θ after 0.02 t* agrees with Δt = 1e-6 to 1e-10 rad at Δt = 1e-5 but
@@ -229,7 +229,7 @@ class Protocol:
         s(self, "damping", as_nonnegative("damping", self.damping))
         s(self, "scheme", as_choice("scheme", self.scheme, SCHEMES))
         s(self, "dt", as_in_range("dt (t* units)", self.dt, DT_MIN, 1.0))
-        s(self, "window", as_choice("window", self.window, WINDOWS))
+        s(self, "window", as_choice("window", self.window, ROD_WINDOWS))
         s(self, "t_after", as_nonnegative("t_after", self.t_after))
         if self.theta_osc_window is not None:
             s(self, "theta_osc_window", as_positive("theta_osc_window", self.theta_osc_window))

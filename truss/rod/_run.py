@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import warnings
 
 import numpy as np
+from scipy.linalg import eig_banded
+from scipy.optimize import brentq
 
 from ..validation import ParameterError, as_choice, as_in_range, as_int_in_range
 from ._core import RodSolverError, RodWarning, core, make_config, translate_errors
@@ -13,7 +17,7 @@ from ._model import DT_MIN, T_STAR, ArchSpec, Protocol, RodResult
 
 __all__ = [
     "run",
-    "equilibrium",
+    "arch_equilibrium",
     "modes",
     "antisymmetric_mode",
     "antisymmetric_period",
@@ -28,7 +32,7 @@ __all__ = [
 BRANCHES = ("inverted", "natural")
 
 
-def equilibrium(arch: ArchSpec, mu: float, *, branch: str = "inverted") -> dict:
+def arch_equilibrium(arch: ArchSpec, mu: float, *, branch: str = "inverted") -> dict:
     """Static equilibrium of the arch at end-shortening μ (symmetric end positions).
 
     Newton from the shallow-arch closed-form shape, to ``|∇E|_∞ ≤ 1e-8 + 64 ε_mach EA/ℓ`` (B/L²;
@@ -97,8 +101,6 @@ def modes(arch: ArchSpec, hessian_band, k: int = 6, *, t_star: float = T_STAR) -
         intermediate for δα̂ ≠ 0), ``antisymmetric_fraction`` (``(1 − symmetry)/2``, the share
         of ``|φ|²`` in the antisymmetric subspace, in [0, 1]) and ``vectors`` (columns).
     """
-    from scipy.linalg import eig_banded
-
     ell = 1.0 / (arch.n_nodes - 1)
     w, v = eig_banded(np.asarray(hessian_band) / ell, select="i", select_range=(0, k - 1))
     if np.any(w <= 0):
@@ -140,7 +142,7 @@ def antisymmetric_mode(arch: ArchSpec, mu0: float, t_star: float = T_STAR) -> di
         ``period`` (t* units), ``omega`` (rad per L²√(ρA/B)), ``index`` (position among the
         modes, lowest first), ``antisymmetric_fraction`` and ``vector``.
     """
-    eq = equilibrium(arch, mu0)
+    eq = arch_equilibrium(arch, mu0)
     for k in (4, 8):
         md = modes(arch, eq["hessian_band"], k=min(k, 2 * (arch.n_nodes - 2)), t_star=t_star)
         anti = np.nonzero(md["antisymmetric_fraction"] >= ANTISYMMETRIC_SHARE)[0]
@@ -283,9 +285,6 @@ def result_warnings(res: RodResult) -> list[str]:
 
 
 def _with_warnings(res: RodResult) -> RodResult:
-    import dataclasses
-    import warnings
-
     msgs = result_warnings(res)
     for m in msgs:
         warnings.warn(m, RodWarning, stacklevel=3)
@@ -422,8 +421,6 @@ def _time_estimate(history: list, unknown: dict) -> dict:
 
 def _time_part(arch, protocol, record_every, accuracy, unknown):
     """Step halving from ``protocol.dt``: (finest run, time estimate or None, met)."""
-    import dataclasses
-
     p = protocol
     history = [_run_once(arch, p, record_every)]
     if accuracy is None:
@@ -470,8 +467,6 @@ MESH_SAFETY_DEFAULT = 3.0
 def _mesh_part(arch, protocol, record_every, res):
     """Richardson in the nodes from a run on the mesh of half as many edges, times the safety
     factor :data:`MESH_SAFETY`."""
-    import dataclasses
-
     n_c = _coarse_nodes(arch.n_nodes)
     r_c = _run_once(dataclasses.replace(arch, n_nodes=n_c), protocol, record_every)
     # Richardson in ell = 1/(n - 1): fine/coarse ratio (n_c - 1)/(n - 1) ≈ 1/2
@@ -502,8 +497,6 @@ def _total(res: RodResult, parts: dict) -> tuple[dict, dict]:
 
 
 def _with_errors(arch, protocol, record_every, accuracy, mesh_error) -> RodResult:
-    import dataclasses
-
     unknown: dict = {}
     res, time_err, met = _time_part(arch, protocol, record_every, accuracy, unknown)
     p = res.protocol
@@ -672,8 +665,6 @@ def _try_branch(arch: ArchSpec, mus):
 
 
 def _lowest_eigenvalue(arch, mu, q):
-    from scipy.linalg import eig_banded
-
     rc = core()
     rod = rc.Rod(
         arch.n_nodes,
@@ -691,8 +682,6 @@ def _lowest_eigenvalue(arch, mu, q):
 def critical_mu(arch: ArchSpec, *, mu_start: float = 0.30, xtol: float = 1e-9) -> float:
     """μ_c: where the lowest Hessian eigenvalue of the inverted branch crosses zero (root by
     Brent's method along the continuation; the mode is antisymmetric for δα̂ = 0)."""
-    from scipy.optimize import brentq
-
     path = _branch_from(arch, mu_start)
     mus, qs = path["mu"], path["q"]
     lam = np.array([_lowest_eigenvalue(arch, m, q) for m, q in zip(mus, qs, strict=True)])

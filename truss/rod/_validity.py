@@ -49,6 +49,7 @@ import warnings
 
 import numpy as np
 
+from ..codegen import MODELS
 from ..constants import T_STAR
 from ..dynamics import phase_envelope, simulate
 from ..validation import ParameterError, as_in_range, as_int_in_range, as_positive
@@ -57,10 +58,9 @@ from ._core import RodSolverError, RodWarning
 from ._model import ArchSpec, Protocol
 from ._run import antisymmetric_period, run
 
-__all__ = ["MODELS", "QUANTITIES", "grade", "validity_map"]
+__all__ = ["VALIDITY_QUANTITIES", "grade", "validity_map"]
 
-MODELS = ("linear", "quartic", "exact")
-QUANTITIES = ("theta_max", "amplification", "growth", "mu_snap")
+VALIDITY_QUANTITIES = ("theta_max", "amplification", "growth", "mu_snap")
 #: Truss phases of the precursor envelope.
 TRUSS_PHASES = 8
 
@@ -345,7 +345,7 @@ def _scenario_rows(cal, rod, rate, gamma, models, mu0) -> list[dict]:
         }
         kind_truss = "static" if tr["t_max"] <= STATIC_TOLERANCE else "dynamic"
         pre = _pre_snapped(rod, tr, mu0)
-        for q in QUANTITIES:
+        for q in VALIDITY_QUANTITIES:
             rv, tv = rod_v[q], truss[q]
             if rv is None or tv is None:
                 continue

@@ -29,7 +29,8 @@ key               meaning                                          default
 ================  ===============================================  ====================
 
 Its study runs the demonstration experiments and the truss-versus-rod check
-(:func:`truss.rod.check`) and returns a :class:`RodStudy`, which :mod:`truss.report` draws.
+(:func:`truss.rod.compare_with_truss`) and returns a :class:`RodStudy`, which
+:mod:`truss.report` draws.
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..rod import ArchSpec, Protocol, check, run
+from ..rod import ArchSpec, Protocol, compare_with_truss, run
 from ..validation import (
     ParameterError,
     as_choice,
@@ -149,8 +150,8 @@ class RodStudy:
     demos : tuple of RodResult
         One unloading experiment per ``demo_rates`` entry, without precursor pulse.
     check : dict
-        The JSON-able result of :func:`truss.rod.check` (its keys ``statics``, ``mapping``,
-        ``truss_available``, ``amplification_vs_rate``, ``growth_vs_rate``,
+        The JSON-able result of :func:`truss.rod.compare_with_truss` (its keys ``statics``,
+        ``mapping``, ``truss_available``, ``amplification_vs_rate``, ``growth_vs_rate``,
         ``theta_max_vs_theta_osc``, ``calibration``, ``validity``, ``time_unit_effect``,
         ``summary``, ...).
     """
@@ -186,8 +187,8 @@ def _study(config: dict, context: Context) -> RodStudy:
         A validated ``[rod]`` table.
     context : Context
         The scene's context, told of each demonstration run and of the check as steps (the
-        truss side of the check has :func:`truss.rod.check`'s own truss parameters, fitted to
-        the rod).
+        truss side of the check has :func:`truss.rod.compare_with_truss`'s own truss
+        parameters, fitted to the rod).
     """
     arch = ArchSpec(alpha=config["alpha"], n_nodes=config["n_nodes"], dalpha=config["demo_dalpha"])
     n = len(config["demo_rates"]) + 1  # the demonstration runs, then the check
@@ -196,7 +197,7 @@ def _study(config: dict, context: Context) -> RodStudy:
         demos.append(run(arch, Protocol(mu0=config["mu0"], rate=r, dt=config["dt"])))
         context.step(i + 1, n)
     demos = tuple(demos)
-    out = check(
+    out = compare_with_truss(
         alpha=config["alpha"],
         n_nodes=config["n_nodes"],
         dt=config["dt"],

@@ -12,7 +12,6 @@ from ._api import (
     CriticalPoints,
     ExactCriticalPoints,
     branch,
-    calibrate,
     critical_points,
     equilibrium,
     exact_critical_points,
@@ -21,6 +20,7 @@ from ._api import (
     natural_period,
     oscillation_periods,
     to_reduced,
+    truss_for_thresholds,
 )
 from ._closed_form import (
     NoAsymmetricInstability,
@@ -43,7 +43,7 @@ __all__ = [
     "accel",
     "accel_jacobian",
     "branch",
-    "calibrate",
+    "truss_for_thresholds",
     "continue_branch",
     "critical_points",
     "equilibrium",

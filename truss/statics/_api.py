@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import fsolve
 
-from ..codegen import MODELS, coefficients, is_reduced, param_vector
+from ..codegen import MODELS, coefficient_values, is_reduced, param_vector
 from ..codegen import load_model as load
 from ..constants import BETA, L0C, MU_C, MU_STAR, T_OSC
 from ..validation import (
@@ -39,7 +39,7 @@ __all__ = [
     "imperfect_fold",
     "oscillation_periods",
     "natural_period",
-    "calibrate",
+    "truss_for_thresholds",
     "to_reduced",
     "from_reduced",
 ]
@@ -145,7 +145,7 @@ def _mu(mu) -> float:
 def natural_period(mu: float = 0.25, *, beta: float = BETA, l0c: float = L0C) -> float:
     """Period (natural time units) of the symmetric mode of the natural state of the reduced
     model at ``mu`` (δα̂ = 0). At ``μ = 1/4`` this is the paper's ``t_osc``."""
-    coef = coefficients(beta, l0c)
+    coef = coefficient_values(beta, l0c)
     psi = cf.symmetric_equilibria(as_finite("mu", mu), coef)["natural"]
     m_s, _ = cf.modal_masses(
         load("quartic").kinetic,
@@ -157,7 +157,7 @@ def natural_period(mu: float = 0.25, *, beta: float = BETA, l0c: float = L0C) ->
 def critical_points(*, beta: float = BETA, l0c: float = L0C) -> CriticalPoints:
     """μ_c, μ* (closed forms in a_i, b_i) and the natural-state period ``t_osc``."""
     beta, l0c = _truss(beta, l0c)
-    coef = coefficients(beta, l0c)
+    coef = coefficient_values(beta, l0c)
     try:
         mu_c, psi_c = cf.pitchfork_closed_form(coef)
     except cf.NoAsymmetricInstability:
@@ -239,7 +239,7 @@ def equilibrium(
     mu = _mu(mu)
     dalpha = as_in_range("dalpha", dalpha, -DALPHA_MAX, DALPHA_MAX)
     beta, l0c = _truss(beta, l0c)
-    coef = coefficients(beta, l0c)
+    coef = coefficient_values(beta, l0c)
     mod = load(model)
     z = _reduced_guess(state, mu, coef)
     q = (
@@ -442,7 +442,7 @@ def oscillation_periods(
     return rows
 
 
-def calibrate(
+def truss_for_thresholds(
     mu_c: float = MU_C,
     mu_star: float = MU_STAR,
     *,
@@ -471,7 +471,7 @@ def calibrate(
 
     def resid(x):
         b, lc = np.exp(x)
-        coef = coefficients(b, lc)
+        coef = coefficient_values(b, lc)
         return [cf.pitchfork_closed_form(coef)[0] - mu_c, cf.fold_closed_form(coef)[0] - mu_star]
 
     x, info, ier, msg = fsolve(resid, np.log(guess), full_output=True, xtol=1e-13)

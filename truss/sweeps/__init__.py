@@ -23,18 +23,17 @@ allocated.
 from ._budget import MAX_POINTS
 from ._definition import RodTemplate, SweepDefinition
 from ._engine import SweepRun, run_sweep
-from ._envelope import growth_surface, phase_envelope
+from ._envelope import growth_surface, max_over_phase
 from ._executors import DaskExecutor, LocalExecutor, as_executor
 from ._extras import MissingExtraError
 from ._grid import parse_grid, phase_grid
 from ._io import export_netcdf, load_netcdf, save_netcdf
 from ._memory import MemoryStore
-from ._run import METHODS, SWEEP_DEFAULTS, rod_definition, rod_sweep, sweep, truss_definition
+from ._run import SWEEP_DEFAULTS, rod_definition, rod_sweep, sweep, truss_definition
 from ._store import SweepStore, open_sweep
 
 __all__ = [
     "MAX_POINTS",
-    "METHODS",
     "SWEEP_DEFAULTS",
     "DaskExecutor",
     "LocalExecutor",
@@ -50,7 +49,7 @@ __all__ = [
     "load_netcdf",
     "open_sweep",
     "parse_grid",
-    "phase_envelope",
+    "max_over_phase",
     "phase_grid",
     "rod_definition",
     "rod_sweep",

@@ -8,10 +8,10 @@ from ..validation import ParameterError, as_finite
 from ._grid import phase_grid
 from ._run import sweep
 
-__all__ = ["phase_envelope", "growth_surface"]
+__all__ = ["max_over_phase", "growth_surface"]
 
 
-def phase_envelope(ds):
+def max_over_phase(ds):
     """Maximum over the ``phase`` dimension (the paper's appendix B envelope).
 
     Parameters
@@ -30,7 +30,7 @@ def phase_envelope(ds):
     import xarray as xr  # lazy import of a heavy dependency (xarray loads pandas)
 
     if "phase" not in ds.dims:
-        raise ParameterError("phase_envelope needs a dataset with a 'phase' dimension")
+        raise ParameterError("max_over_phase needs a dataset with a 'phase' dimension")
     vmax = ds["max_abs_psi_a"]
     idx = vmax.argmax("phase")
     out = {
@@ -85,7 +85,7 @@ def growth_surface(rate, gamma, *, dalpha: float = 0.2, nphase: int = 16, **kwar
     if dalpha == 0.0:
         raise ParameterError("dalpha must be non-zero for the growth G = max|psi_A|/dalpha")
     ds = sweep(rate, gamma=gamma, dalpha=dalpha, phase=phase_grid(nphase), **kwargs)
-    env = phase_envelope(ds)
+    env = max_over_phase(ds)
     g = env["growth"].isel(dalpha=0, drop=True)
     g = g.drop_vars([c for c in g.coords if c not in ("rate", "gamma", "rate_natural")])
     g.attrs = dict(

@@ -1,6 +1,7 @@
 """Rod points of a sweep: one block of the grid with :func:`truss.rod.run`.
 
-The grid is that of the truss sweeps, in the rod's own terms (as in :func:`truss.rod.check`):
+The grid is that of the truss sweeps, in the rod's own terms (as in
+:func:`truss.rod.compare_with_truss`):
 
 * rate ``|μ̇|`` per t*;
 * ``δα̂``: the clamps at ``α(1 ± δα̂/2)`` (the template arch's ``dalpha`` is replaced);

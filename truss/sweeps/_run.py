@@ -30,11 +30,8 @@ __all__ = [
     "rod_sweep",
     "truss_definition",
     "rod_definition",
-    "METHODS",
     "SWEEP_DEFAULTS",
 ]
-
-METHODS: tuple[str, ...] = ("fast", "reference")
 
 
 #: Defaults of a keyword call of :func:`sweep` where they differ from :class:`Experiment`'s.
