@@ -37,8 +37,9 @@ FLAGS = {
     "--t-osc --t-ramp --time-unit --window",
     "statics": "--alpha --beta --calibrate --dalpha --json --l0c --mu --t-osc",
     "sweep": "--accuracy --alpha --atol --beta --chunk --dalpha --dt --envelope --experiment "
-    "--export --extensibility --force --gamma --json --l0c --max-points --mesh-error --method --model --mu0 "
-    "--no-error-estimate --no-progress --nodes --nphase --out --protocol --psi-a0 --rates --rtol "
+    "--export --extensibility --force --gamma --json --l0c --max-points --mesh-error --method "
+    "--model --mu0 --no-error-estimate --no-progress --nodes --nphase --out --protocol --psi-a0 "
+    "--rates --rtol "
     "--scheduler --t-osc --t-ramp --time-unit --window --workers",
 }
 
