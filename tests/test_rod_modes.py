@@ -31,7 +31,7 @@ from truss.rod import (
     Protocol,
     antisymmetric_mode,
     antisymmetric_period,
-    equilibrium,
+    arch_equilibrium,
     modes,
     run,
 )
@@ -86,7 +86,7 @@ def test_antisymmetric_period_is_the_lowest_antisymmetric_mode(n, alpha):
     tol = 50 * ell**2 + 0.25 * alpha**2 + 2 * arch.extensibility / alpha**4
     assert abs(got / T_A - 1) <= tol, (got, T_A)
     # it is the lowest of the antisymmetric modes among the lowest six, and purely antisymmetric
-    md = modes(arch, equilibrium(arch, MU0)["hessian_band"], k=6)
+    md = modes(arch, arch_equilibrium(arch, MU0)["hessian_band"], k=6)
     anti = np.nonzero(md["antisymmetric_fraction"] > 1 - 1e-9)[0]
     assert anti.size >= 2
     assert got == pytest.approx(md["period"][anti].max(), rel=1e-12)

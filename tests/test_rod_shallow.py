@@ -16,8 +16,8 @@ import pytest
 
 from truss.rod import (
     ArchSpec,
+    arch_equilibrium,
     critical_mu,
-    equilibrium,
     fold_mu,
     modes,
     shallow_bifurcation,
@@ -73,7 +73,7 @@ def test_inextensible_limit_converges_linearly_in_extensibility():
 
 def _natural(n):
     a = ArchSpec(alpha=ALPHA, extensibility=EXT, n_nodes=n)
-    eq = equilibrium(a, 0.25, branch="natural")
+    eq = arch_equilibrium(a, 0.25, branch="natural")
     md = modes(a, eq["hessian_band"], k=3, t_star=1.0)  # period in units of L²√(ρA/B)
     return eq["h"] / ALPHA, md["period"][0], md["symmetry"][0]
 
