@@ -40,18 +40,12 @@ def register(subparsers) -> None:
     p.set_defaults(func=_main)
 
 
-def figure_suffixes() -> tuple[str, ...]:
-    """The file suffixes of the figure formats matplotlib's Agg canvas writes."""
-    # matplotlib is heavy: imported only when --plot is given
-    from matplotlib.backends.backend_agg import FigureCanvasAgg  # lazy: matplotlib
-
-    return tuple(f".{ext}" for ext in FigureCanvasAgg.get_supported_filetypes())
-
-
 def _main(args) -> int:
     """Measure the rows (checking --plot first), write the plot and print the table."""
     plot = None
     if args.plot is not None:
+        from ..report.bench import figure_suffixes  # lazy: the report loads matplotlib
+
         suffixes = figure_suffixes()
         what = f"a figure file ending in {', '.join(suffixes)}"
         plot = check_file(args.plot, "--plot", suffixes, what)

@@ -6,10 +6,16 @@ import math
 import pathlib
 
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 from ._figures import new_figure, save_figure
 
-__all__ = ["work_precision_figure"]
+__all__ = ["figure_suffixes", "work_precision_figure"]
+
+
+def figure_suffixes() -> tuple[str, ...]:
+    """The file suffixes of the figure formats matplotlib's Agg canvas writes."""
+    return tuple(f".{ext}" for ext in FigureCanvasAgg.get_supported_filetypes())
 
 
 def work_precision_figure(rows: list[dict], out) -> str:
