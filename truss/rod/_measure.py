@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["abs_max", "half_peak_to_peak", "ripple"]
+__all__ = ["abs_max", "disagreement", "half_peak_to_peak", "ripple", "ripple_period"]
 
 
 def _refine(t, y, i):
@@ -68,3 +68,35 @@ def ripple(t, y, t0, half_width, degree: int = 4) -> float:
     x = t[sel] - t0
     fit = np.polynomial.Polynomial.fit(x, y[sel], degree)
     return float(np.max(np.abs(y[sel] - fit(x))))
+
+
+def ripple_period(t, y, t0, half_width, degree: int = 4) -> float | None:
+    """Mean period of the content of y faster than the window ``t0 ± half_width``: twice the
+    window's length over the number of sign changes of the samples' deviation from their
+    least-squares polynomial of ``degree`` (units of t; None with fewer than two changes or
+    fewer than degree + 3 samples)."""
+    t = np.asarray(t)
+    y = np.asarray(y)
+    sel = np.nonzero(np.abs(t - t0) <= half_width)[0]
+    if sel.size < degree + 3:
+        return None
+    x = t[sel] - t0
+    res = y[sel] - np.polynomial.Polynomial.fit(x, y[sel], degree)(x)
+    changes = int(np.count_nonzero(np.signbit(res[1:]) != np.signbit(res[:-1])))
+    if changes < 2:
+        return None
+    return float(2.0 * (x[-1] - x[0]) / changes)
+
+
+def disagreement(t_a, y_a, t_b, y_b, centers, half_width) -> float:
+    """Largest ``|y_a − y_b|`` at the samples of ``a`` within ``± half_width`` of any of the
+    instants ``centers``, ``y_b`` interpolated linearly at those times: how far two runs of the
+    same signal (e.g. at Δt and Δt/2) are apart near their extremes (0 without samples)."""
+    t_a = np.asarray(t_a)
+    y_a = np.asarray(y_a)
+    near = np.zeros(t_a.shape, dtype=bool)
+    for c in centers:
+        near |= np.abs(t_a - c) <= half_width
+    if not near.any():
+        return 0.0
+    return float(np.max(np.abs(y_a[near] - np.interp(t_a[near], t_b, y_b))))

@@ -308,7 +308,10 @@ class RodResult:
         ``total`` is only a lower bound), ``unknown`` (part, or ``"time:<value>"``, → why it is
         not estimated), ``dt`` (the step used, t*), ``accuracy`` (the requested relative
         accuracy on θ_max), ``met``, ``axial_period``, ``axial_waves_resolved``,
-        ``validated_min_nodes`` and ``method``. See :func:`truss.rod.run`.
+        ``validated_min_nodes`` and ``method``. ``time`` also holds ``ripple_theta`` and
+        ``ripple_theta_gap`` (rad): the ripple of θ near θ_max and the largest difference of
+        the last two runs there (A and D of :mod:`truss.rod._ripple`), and the same for θ_osc
+        (``ripple_theta_osc``, ``ripple_theta_osc_gap``). See :func:`truss.rod.run`.
     """
 
     t: np.ndarray

@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import warnings
 
 import numpy as np
 
 from ..validation import ParameterError, as_choice, as_in_range, as_int_in_range
 from ._core import RodSolverError, RodWarning, core, make_config, translate_errors
-from ._measure import abs_max, half_peak_to_peak, ripple
+from ._measure import abs_max, half_peak_to_peak
 from ._model import DT_MIN, T_STAR, ArchSpec, Protocol, RodResult
+from ._ripple import floor_message, predicted_floor, theta_max_part, theta_osc_part
 
 __all__ = [
     "run",
@@ -207,7 +210,10 @@ def run(
         Requested relative accuracy of θ_max in time, in (0, 0.5]: step doubling from
         ``protocol.dt`` (runs at Δt, Δt/2, ...), halving Δt until the time estimate of θ_max is
         at most ``accuracy · θ_max`` (at most :data:`MAX_HALVINGS` halvings, and not below
-        :data:`DT_MIN`). The finest run is returned. None: no time estimate.
+        :data:`DT_MIN`). The finest run is returned. A target below the floor the estimate is
+        predicted to reach in those halvings (from the runs at Δt and Δt/2) is refused before
+        the further halvings: :class:`ParameterError` naming the floor and why. None: no time
+        estimate.
     mesh_error : bool
         Also estimate the mesh error by Richardson in the nodes: a second run on the mesh of
         half as many edges, error of the fine one ``|v_N − v_coarse| / (r² − 1)``, r ≈ 2 the
@@ -224,9 +230,13 @@ def run(
     Time estimates (``errors["time"]``):
 
     * θ_max, θ_osc, 𝒜, G: Richardson ``|v(Δt) − v(Δt/2)| / 3`` of the Δt/2 run (Newmark is
-      second order) plus the high-frequency ripple of θ around t_max (:func:`ripple`; a sudden
-      start or a pulse excites high modes whose aliasing is not second order: a floor of about
-      0.3-0.5 % on θ_max after a sudden start, removed by a smooth start ``t_ramp > 0``).
+      second order) plus the part of the ripple of θ near each extreme the two runs do not
+      resolve, ``max(min(2A, 2D), D)`` (:mod:`truss.rod._ripple`: A the ripple of the arch's
+      higher bending modes, D the runs' largest difference there; none at the initial
+      equilibrium). The ripple is physical and converged in Δt, its phase converges late. A
+      smooth start ``t_ramp > 0`` removes the start's ripple (window "snap": 4e-3 → 5e-4 of
+      θ_max), not the snap's (window "through-snap", 0.1 per t*: 10 and 14 % of θ_max after a
+      sudden and a ramped start).
     * μ_snap and t_snap: ``max |v_k − v_{k+1}|`` over the last two halvings, no division by
       3: the snap time converges erratically, not at second order (measured after a sudden
       start: 1.7-3 times above the Richardson estimate). A sudden start or a pulse excites the
@@ -245,6 +255,16 @@ def run(
     at least :data:`VALIDATED_MIN_NODES` nodes (the mesh error itself is not controlled: it is
     in ``total`` when ``mesh_error=True``).
     """
+    record_every, accuracy = _checked_run_args(arch, protocol, record_every, accuracy, mesh_error)
+    if accuracy is None and not mesh_error:
+        res = _run_once(arch, protocol, record_every)
+    else:
+        res = _with_errors(arch, protocol, record_every, accuracy, bool(mesh_error))
+    return _with_warnings(res)
+
+
+def _checked_run_args(arch, protocol, record_every, accuracy, mesh_error):
+    """:func:`run`'s argument checks: (record_every, accuracy) or :class:`ParameterError`."""
     if not isinstance(arch, ArchSpec) or not isinstance(protocol, Protocol):
         raise ParameterError("run(arch, protocol) needs an ArchSpec and a Protocol")
     record_every = as_int_in_range("record_every", record_every, 1, 10**9)
@@ -255,11 +275,7 @@ def run(
             f"mesh_error needs n_nodes >= {MESH_ERROR_MIN_NODES} (got {arch.n_nodes}): the "
             "coarse mesh of the estimate, (n_nodes + 1)/2 nodes, must hold the inverted state"
         )
-    if accuracy is None and not mesh_error:
-        res = _run_once(arch, protocol, record_every)
-    else:
-        res = _with_errors(arch, protocol, record_every, accuracy, bool(mesh_error))
-    return _with_warnings(res)
+    return record_every, accuracy
 
 
 def result_warnings(res: RodResult) -> list[str]:
@@ -283,9 +299,6 @@ def result_warnings(res: RodResult) -> list[str]:
 
 
 def _with_warnings(res: RodResult) -> RodResult:
-    import dataclasses
-    import warnings
-
     msgs = result_warnings(res)
     for m in msgs:
         warnings.warn(m, RodWarning, stacklevel=3)
@@ -304,10 +317,11 @@ ESTIMATED = (
 )
 #: Values set by the snap instant, whose time error converges erratically (see :func:`run`).
 SNAP_VALUES = ("mu_snap", "t_snap")
-#: Largest number of step halvings of :func:`run`'s accuracy control.
-MAX_HALVINGS = 4
-#: Half-width (t*) of the window around t_max in which the high-frequency ripple is measured.
-RIPPLE_HALF_WIDTH = 0.05
+#: Largest number of step halvings of :func:`run`'s accuracy control. The runs at Δt, Δt/2,
+#: Δt/4 and Δt/8 cost 6-9 times the run at Δt (medians of 5, paper's arch, 101 nodes, 0.05-1
+#: per t*; ``benchmarks/bench_rod.py``); a fourth halving would double that. A target the
+#: estimate cannot reach in these halvings is refused after the first (:func:`run`).
+MAX_HALVINGS = 3
 #: Smallest mesh of ``run(..., mesh_error=True)`` (its coarse mesh then has 21 nodes).
 MESH_ERROR_MIN_NODES = 41
 
@@ -324,28 +338,24 @@ def _richardson(coarse: dict, fine: dict) -> dict:
     }
 
 
-def _add_ripple(err: dict, r: RodResult) -> dict:
-    """Add twice the unresolved high-frequency ripple (:func:`ripple`) to the step-doubling
-    estimates: around t_max to θ_max, around the extremes of the θ_osc window to θ_osc. A
-    sudden start or pulse excites high modes whose aliasing is not second order in Δt
-    (measured: θ_max moves by ±0.3 % between Δt = 0.005 and 0.0003 t* after a sudden start,
-    smoothly at second order after a ramp). The ripple's phase at the extreme is not converged
-    in Δt, so the run and the exact solution can sit on opposite sides of it: twice its
-    amplitude (once was measured 1.2 times low at 81 nodes)."""
-    rip = ripple(r.t, r.theta, r.t_theta_max, RIPPLE_HALF_WIDTH)
-    # θ_osc: the ripple around its own extremes, within the θ_osc window
-    sel = np.nonzero((r.t >= r.osc_window[0]) & (r.t <= r.osc_window[1]))[0]
-    rip_osc = 0.0
-    if sel.size:
-        for i in (sel[np.argmax(r.theta[sel])], sel[np.argmin(r.theta[sel])]):
-            rip_osc = max(rip_osc, ripple(r.t, r.theta, r.t[i], RIPPLE_HALF_WIDTH))
+def _add_ripple(err: dict, coarse: RodResult, fine: RodResult) -> dict:
+    """Add the unresolved ripple's part (:mod:`truss.rod._ripple`) to the step-doubling
+    estimates of θ_max and θ_osc: ``max(min(2A, 2D), D)`` at each extreme, A the ripple of θ
+    in the finer run, D the two runs' largest difference near the extreme. The ripple of the
+    arch's higher bending modes is part of the solution; while its phase is not resolved the
+    run's maximum can sit on another crest of it (2A), once the runs agree the part falls with
+    D at second order. The initial equilibrium's angle has none."""
+    part = theta_max_part(coarse, fine)
+    part_osc = theta_osc_part(coarse, fine)
     out = dict(err)
-    out["ripple_theta"] = rip
-    out["ripple_theta_osc"] = rip_osc
+    out["ripple_theta"] = part["amplitude"]
+    out["ripple_theta_gap"] = part["gap"]
+    out["ripple_theta_osc"] = part_osc["amplitude"]
+    out["ripple_theta_osc_gap"] = part_osc["gap"]
     if out.get("theta_max") is not None:
-        out["theta_max"] += 2.0 * rip
+        out["theta_max"] += part["term"]
     if out.get("theta_osc") is not None:
-        out["theta_osc"] += 2.0 * rip_osc
+        out["theta_osc"] += part_osc["term"]
     return out  # 𝒜 and G follow from θ_max and θ_osc in _propagate
 
 
@@ -399,7 +409,7 @@ def _propagate(err: dict, r: RodResult, window_err: dict) -> dict:
 def _time_estimate(history: list, unknown: dict) -> dict:
     """Time errors of the last run of the step-halving sequence ``history`` (see :func:`run`)."""
     coarse, fine = history[-2], history[-1]
-    err = _add_ripple(_richardson(_values(coarse), _values(fine)), fine)
+    err = _add_ripple(_richardson(_values(coarse), _values(fine)), coarse, fine)
     p = fine.protocol
     resolved = p.dt <= axial_period(fine.arch, p.t_star) / 8
     spread = {}
@@ -421,16 +431,15 @@ def _time_estimate(history: list, unknown: dict) -> dict:
 
 
 def _time_part(arch, protocol, record_every, accuracy, unknown):
-    """Step halving from ``protocol.dt``: (finest run, time estimate or None, met)."""
-    import dataclasses
-
+    """Step halving from ``protocol.dt``: (finest run, time estimate or None, met). After the
+    first halving a target below the reachable floor is refused (:func:`_refuse_below_floor`)."""
     p = protocol
     history = [_run_once(arch, p, record_every)]
     if accuracy is None:
         unknown["time"] = "not estimated: pass accuracy= (step doubling in dt)"
         return history[0], None, None
     err, met = None, False
-    for _ in range(MAX_HALVINGS):
+    for k in range(MAX_HALVINGS):
         if p.dt / 2 < DT_MIN:
             break
         p = dataclasses.replace(p, dt=p.dt / 2)
@@ -439,6 +448,8 @@ def _time_part(arch, protocol, record_every, accuracy, unknown):
         met = err["theta_max"] <= accuracy * history[-1].theta_max
         if met:
             break
+        if k == 0:
+            _refuse_below_floor(accuracy, history, protocol.dt)
     if err is None:
         unknown["time"] = f"not estimated: dt/2 is below the smallest step {DT_MIN:g} t*"
         return history[-1], None, False
@@ -447,6 +458,41 @@ def _time_part(arch, protocol, record_every, accuracy, unknown):
         if err[k] is not None:
             unknown.pop(f"time:{k}", None)
     return history[-1], err, met
+
+
+#: θ_max below this (rad) is round-off: no relative accuracy is refused for it.
+THETA_ROUNDOFF = 1e-12
+
+
+def _halvings_left(dt: float) -> int:
+    """How many more halvings the controller can make from ``dt`` (t*) after the first."""
+    k = 0
+    while k < MAX_HALVINGS - 1 and dt / 2 ** (k + 1) >= DT_MIN:
+        k += 1
+    return k
+
+
+def _refuse_below_floor(accuracy: float, history: list, dt0: float) -> None:
+    """Raise :class:`ParameterError` if ``accuracy`` is below the floor of θ_max's estimate
+    predicted (:func:`truss.rod._ripple.predicted_floor`) for the last allowed halving from the
+    first pair of runs, before the expensive halvings are run."""
+    coarse, fine = history[-2], history[-1]
+    left = _halvings_left(fine.protocol.dt)
+    if left == 0 or fine.theta_max < THETA_ROUNDOFF:
+        return
+    part = theta_max_part(coarse, fine)
+    rich = abs(coarse.theta_max - fine.theta_max) / 3.0
+    floor, rip = predicted_floor(rich, part, left)
+    if accuracy * fine.theta_max < floor:
+        detail = {
+            "part": part,
+            "ripple_share": rip,
+            "richardson": rich,
+            "dt": dt0,
+            "halvings": MAX_HALVINGS,
+            "window": fine.protocol.window,
+        }
+        raise ParameterError(floor_message(accuracy, floor, fine.theta_max, detail))
 
 
 def _coarse_nodes(n: int) -> int:
@@ -470,8 +516,6 @@ MESH_SAFETY_DEFAULT = 3.0
 def _mesh_part(arch, protocol, record_every, res):
     """Richardson in the nodes from a run on the mesh of half as many edges, times the safety
     factor :data:`MESH_SAFETY`."""
-    import dataclasses
-
     n_c = _coarse_nodes(arch.n_nodes)
     r_c = _run_once(dataclasses.replace(arch, n_nodes=n_c), protocol, record_every)
     # Richardson in ell = 1/(n - 1): fine/coarse ratio (n_c - 1)/(n - 1) ≈ 1/2
@@ -502,8 +546,6 @@ def _total(res: RodResult, parts: dict) -> tuple[dict, dict]:
 
 
 def _with_errors(arch, protocol, record_every, accuracy, mesh_error) -> RodResult:
-    import dataclasses
-
     unknown: dict = {}
     res, time_err, met = _time_part(arch, protocol, record_every, accuracy, unknown)
     p = res.protocol
@@ -532,7 +574,8 @@ def _with_errors(arch, protocol, record_every, accuracy, mesh_error) -> RodResul
         "met": met,
         "validated_min_nodes": VALIDATED_MIN_NODES,
         "method": "step doubling in dt (Newmark, order 2; Richardson |v(dt) - v(dt/2)|/3 plus "
-        "the ripple of theta for the bending values, max |v(dt) - v(dt/2)| over the last two "
+        "the unresolved ripple of theta, max(min(2A, 2D), D), for the bending values; "
+        "max |v(dt) - v(dt/2)| over the last two "
         "halvings for mu_snap and t_snap) and Richardson in the nodes (order 2 in ell) on a "
         "mesh of half as many edges",
     }
