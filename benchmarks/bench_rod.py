@@ -9,16 +9,30 @@
    and the estimate next to the actual error against a run at an eight times smaller step.
 2. Speed versus error: θ_max and μ_snap over node count and time step against a converged
    reference (301 nodes, dt = 0.00125 t*), medians of repeated timings.
+4. Reachable accuracy (``--targets``): ``run(..., accuracy=1e-2 and 1e-3)`` on the paper's arch
+   (α = 0.1, δα̂ = 1e-3, 101 nodes, μ0 = 0.35) at 0.05-1 per t*, both windows, a sudden and a
+   ramped start (t_ramp = 1 t*): met, refused (the floor) or not met; the wall time as a ratio
+   to the default run (``run`` without ``accuracy``, medians of repeats), the core runs made,
+   the step used, the estimate next to the actual error against a run at a quarter of that step.
 
-Run:  PYTHONPATH=. python benchmarks/bench_rod.py [--quick] [--json]
+Run:  PYTHONPATH=. python benchmarks/bench_rod.py [--quick] [--json] [--targets]
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
+import re
 import statistics
 import time
+import warnings
+
+from truss import ParameterError
+from truss import _rodcore as rc
+from truss.rod import ArchSpec, Protocol, RodWarning, run
+from truss.rod import _run as rod_run
+from truss.rod._core import make_config
 
 
 def _time(fn, repeat):
@@ -35,11 +49,12 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer repeats and a smaller table")
     ap.add_argument("--json", action="store_true")
+    ap.add_argument(
+        "--targets", action="store_true", help="only the reachable-accuracy table (section 4)"
+    )
     args = ap.parse_args(argv)
-
-    from truss import _rodcore as rc
-    from truss.rod import ArchSpec, Protocol, run
-    from truss.rod._core import make_config
+    if args.targets:
+        return targets_main(args)
 
     rep = 3 if args.quick else 7
     arch = ArchSpec(n_nodes=101, dalpha=0.1)
@@ -80,8 +95,6 @@ def main(argv=None):
                     "abs_err_mu_snap": abs(r.mu_snap - ref.mu_snap),
                 }
             )
-    import dataclasses
-
     pa = ArchSpec(n_nodes=101, dalpha=0.01)
     pp = Protocol(rate=0.5, force=2.0, force_duration=0.5, t_hold=0.8, window="snap")
     t_single, single = _time(lambda: run(pa, pp), rep)
@@ -142,6 +155,135 @@ def main(argv=None):
             f"{row['nodes']:>6} {row['dt']:>8g} {row['median_s']:>9.3f} "
             f"{row['rel_err_theta_max']:>18.2e} {row['abs_err_mu_snap']:>12.2e}"
         )
+    return 0
+
+
+#: Section 4: the paper's arch and the cases.
+PAPER_ARCH = dict(alpha=0.1, dalpha=1e-3)
+TARGET_RATES = (0.05, 0.1, 0.25, 0.5, 1.0)
+TARGETS = (1e-2, 1e-3)
+STARTS = {"sudden": {}, "ramped": {"t_ramp": 1.0}}
+
+
+class _CountRuns:
+    """Counts the core runs of :func:`truss.rod.run` and their steps (wraps
+    ``truss.rod._run._run_once``)."""
+
+    def __init__(self):
+        self.n = 0
+        self.steps = 0
+        self._orig = rod_run._run_once
+
+    def __enter__(self):
+        def counted(*a, **k):
+            res = self._orig(*a, **k)
+            self.n += 1
+            self.steps += res.stats["steps"]
+            return res
+
+        rod_run._run_once = counted
+        return self
+
+    def __exit__(self, *exc):
+        rod_run._run_once = self._orig
+
+
+def _controlled(arch, proto, target, rep):
+    """(median wall s, (runs, steps), result or None, refusal text or None) of
+    run(accuracy=target)."""
+    walls, res, why, runs = [], None, None, (0, 0)
+    for _ in range(rep):
+        with _CountRuns() as c:
+            t0 = time.perf_counter()
+            try:
+                res = run(arch, proto, accuracy=target)
+            except ParameterError as exc:
+                why = str(exc)
+            walls.append(time.perf_counter() - t0)
+        runs = (c.n, c.steps)
+    return statistics.median(walls), runs, res, why
+
+
+def target_row(arch, proto, target, rep, default):
+    """One row of section 4 (``default``: median wall s and steps of the default run)."""
+    wall, (runs, steps), res, why = _controlled(arch, proto, target, rep)
+    row = {
+        "target": target,
+        "ratio": wall / default[0],
+        "steps_ratio": steps / default[1],
+        "runs": runs,
+        "wall_s": wall,
+    }
+    if why is not None:
+        floor = float(re.search(r"below the floor ([0-9.e+-]+)", why).group(1))
+        return {**row, "outcome": "refused", "floor": floor}
+    e = res.errors
+    fine = run(arch, dataclasses.replace(res.protocol, dt=e["dt"] / 4))
+    return {
+        **row,
+        "outcome": "met" if e["met"] else "not met",
+        "dt": e["dt"],
+        "estimate_rel": e["time"]["theta_max"] / res.theta_max,
+        "actual_rel": abs(res.theta_max - fine.theta_max) / res.theta_max,
+        "bounded": abs(res.theta_max - fine.theta_max) <= e["time"]["theta_max"],
+    }
+
+
+def targets_table(rep):
+    """Section 4: every rate, window, start and target on the paper's arch."""
+    arch = ArchSpec(**PAPER_ARCH)
+    rows = []
+    for window in ("through-snap", "snap"):
+        for start, kw in STARTS.items():
+            for rate in TARGET_RATES:
+                proto = Protocol(rate=rate, window=window, **kw)
+                t_default, res = _time(lambda p=proto: run(arch, p), rep)
+                default = (t_default, res.stats["steps"])
+                for target in TARGETS:
+                    row = target_row(arch, proto, target, rep, default)
+                    rows.append(
+                        {"window": window, "start": start, "rate": rate, "default_s": t_default}
+                        | row
+                    )
+    return rows
+
+
+def targets_main(args) -> int:
+    with warnings.catch_warnings():  # 1 per t* snaps past mu = 0 (warned, not the point here)
+        warnings.simplefilter("ignore", RodWarning)
+        rows = targets_table(1 if args.quick else 3)
+    if args.json:
+        print(json.dumps({"targets": rows}, indent=2))
+        return 0
+    print(
+        "reachable accuracy on the paper's arch (alpha 0.1, dalpha 1e-3, 101 nodes, mu0 0.35, "
+        "dt 0.005 t*); cost = wall time / the default run's (medians), steps = time steps / "
+        "the default run's; wall in s; estimate and actual error relative to theta_max"
+    )
+    print(
+        f"{'window':>12} {'start':>6} {'rate':>5} {'target':>6} {'outcome':>8} {'cost':>5} "
+        f"{'steps':>5} {'wall':>5} {'runs':>4} {'dt':>9} {'estimate':>9} {'actual':>9}  floor"
+    )
+    for r in rows:
+        tail = (
+            f"{'':>9} {'':>9} {'':>9}  {r['floor']:.2g}"
+            if r["outcome"] == "refused"
+            else f"{r['dt']:>9g} {r['estimate_rel']:>9.2e} {r['actual_rel']:>9.2e}"
+            + ("" if r["bounded"] else "  NOT BOUNDED")
+        )
+        print(
+            f"{r['window']:>12} {r['start']:>6} {r['rate']:>5g} {r['target']:>6g} "
+            f"{r['outcome']:>8} {r['ratio']:>5.2f} {r['steps_ratio']:>5.2f} {r['wall_s']:>5.2f} "
+            f"{r['runs']:>4} {tail}"
+        )
+    worst = max(r["ratio"] for r in rows)
+    worst_steps = max(r["steps_ratio"] for r in rows)
+    slowest_refusal = max((r["wall_s"] for r in rows if r["outcome"] == "refused"), default=0)
+    print(
+        f"largest cost ratio {worst:.2f} (steps {worst_steps:.2f}); slowest refusal "
+        f"{slowest_refusal:.2f} s; every estimate bounded: "
+        f"{all(r.get('bounded', True) for r in rows)}"
+    )
     return 0
 
 
