@@ -29,9 +29,12 @@ import importlib
 import json
 import math
 import os
+import signal
 import sys
+import threading
 
 from .._version import __version__
+from ..processes import end_child_processes
 from ..validation import ParameterError
 from ._args import ArgumentParser, UserError
 
@@ -151,7 +154,22 @@ def _wants_debug(argv) -> bool:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``vmtruss`` console script; returns the exit status."""
+    """Entry point of the ``vmtruss`` console script; returns the exit status.
+
+    Whatever the outcome, the pools and clusters the command started are closed, and their
+    processes waited for, before it returns. Called as the program (``argv`` None), it then
+    waits for the remaining helper processes (:func:`truss.processes.end_child_processes`), and
+    a Ctrl-C that comes once the command has finished is ignored: the status is the command's.
+    """
+    try:
+        return _main(argv)
+    finally:
+        if argv is None and threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+            end_child_processes()
+
+
+def _main(argv) -> int:
     command = "(startup)"
     debug = _wants_debug(argv)
     try:

@@ -15,13 +15,16 @@ them. The numbers of a block do not depend on the executor, the order or the wor
 from __future__ import annotations
 
 import ctypes
+import logging
 import multiprocessing as mp
 import os
 import re
 import signal
 import sys
+import threading
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor, as_completed
 
+from ..processes import sigint_blocked
 from ..validation import ParameterError, as_int_in_range
 from ._extras import require_dask
 from ._tasks import run_block
@@ -115,25 +118,43 @@ class LocalExecutor:
                 except Exception as exc:  # noqa: BLE001 - recorded, the sweep goes on
                     yield b, None, exc
             return
-        if kind == "processes":
-            pool = ProcessPoolExecutor(
-                max_workers=n_conc,
-                mp_context=mp.get_context("spawn"),
-                initializer=_die_with_parent,
-                initargs=(os.getpid(),),
-            )
-        else:
-            pool = ThreadPoolExecutor(max_workers=n_conc)
-        try:
+        with sigint_blocked():  # the workers (spawned at submit) never see a Ctrl-C
+            pool = _pool(kind, n_conc)
             futures = {pool.submit(run_block, definition, b, bshape, n_threads): b for b in blocks}
+        try:
             for fut in as_completed(futures):
                 exc = fut.exception()
                 yield futures[fut], (None if exc else fut.result()), exc
+        except BaseException:  # interrupted, or the caller stopped: end the workers now
+            _stop_pool(pool)
+            raise
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
 
     def close(self) -> None:
         pass
+
+
+def _pool(kind: str, n: int):
+    """A pool of ``n`` threads, or of ``n`` spawned processes that die with this one."""
+    if kind != "processes":
+        return ThreadPoolExecutor(max_workers=n)
+    return ProcessPoolExecutor(
+        max_workers=n,
+        mp_context=mp.get_context("spawn"),
+        initializer=_die_with_parent,
+        initargs=(os.getpid(),),
+    )
+
+
+def _stop_pool(pool) -> None:
+    """Cancel what has not started and end a process pool's workers without waiting for their
+    blocks (threads cannot be ended: a thread pool finishes its running blocks)."""
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in list((getattr(pool, "_processes", None) or {}).values()):
+        proc.terminate()
+    for proc in list((getattr(pool, "_processes", None) or {}).values()):
+        proc.join()
 
 
 class DaskExecutor:
@@ -166,20 +187,10 @@ class DaskExecutor:
         self.address = address
         self.n_workers = n_workers
         self._cluster = None
+        self.client = None
         try:
-            if address is None:
-                self._cluster = distributed.LocalCluster(
-                    n_workers=n_workers,
-                    threads_per_worker=1,
-                    processes=True,
-                    host="127.0.0.1",
-                    dashboard_address=None,
-                )
-                self.client = distributed.Client(self._cluster, timeout=f"{CONNECT_TIMEOUT}s")
-            else:
-                self.client = distributed.Client(address, timeout=f"{CONNECT_TIMEOUT}s")
+            self._cluster, self.client = _start_in_thread(distributed, address, n_workers)
         except (OSError, TimeoutError) as exc:
-            self.close()
             raise ParameterError(
                 f"{name} {address!r}: no Dask scheduler answered within {CONNECT_TIMEOUT:g} s "
                 f"({type(exc).__name__}); start one with `dask scheduler` and workers with "
@@ -232,12 +243,68 @@ class DaskExecutor:
                 fut.cancel()
 
     def close(self) -> None:
-        client = getattr(self, "client", None)
+        """Close the client and (a LocalCluster) the cluster, waiting for its workers."""
+        _close(self._cluster, self.client)
+        self._cluster = self.client = None
+
+
+def _close(cluster, client) -> None:
+    try:
         if client is not None:
             client.close()
-        if self._cluster is not None:
-            self._cluster.close()
-            self._cluster = None
+    finally:
+        if cluster is not None:
+            cluster.close()
+
+
+def _connect(distributed, address, n_workers):
+    """``(cluster, client)``: a new LocalCluster and its client (``address`` None) or
+    ``(None, client)`` of the scheduler at ``address``; nothing left open on error."""
+    cluster = client = None
+    try:
+        if address is None:
+            cluster = distributed.LocalCluster(
+                n_workers=n_workers,
+                threads_per_worker=1,
+                processes=True,
+                host="127.0.0.1",
+                dashboard_address=None,
+                silence_logs=logging.ERROR,
+            )
+        client = distributed.Client(cluster or address, timeout=f"{CONNECT_TIMEOUT}s")
+    except BaseException:
+        _close(cluster, client)
+        raise
+    return cluster, client
+
+
+def _start_in_thread(distributed, address, n_workers):
+    """:func:`_connect` in a thread started with SIGINT blocked, so that Dask's event loop and
+    the worker processes it spawns never see a Ctrl-C; the calling (main) thread waits and
+    stays interruptible. Interrupted, it waits for the start to end, closes what it started
+    and raises :class:`KeyboardInterrupt`."""
+    box: dict = {}
+
+    def target():
+        try:
+            box["value"] = _connect(distributed, address, n_workers)
+        except BaseException as exc:  # noqa: BLE001 - re-raised by the caller's thread
+            box["error"] = exc
+
+    with sigint_blocked():
+        thread = threading.Thread(target=target, name="dask-start", daemon=True)
+        thread.start()
+    try:
+        while thread.is_alive():
+            thread.join(0.1)
+    except KeyboardInterrupt:
+        thread.join()
+        if "value" in box:
+            _close(*box["value"])
+        raise
+    if "error" in box:
+        raise box["error"]
+    return box["value"]
 
 
 def parse_scheduler(spec, *, name: str = "scheduler") -> tuple[str, object]:
