@@ -150,10 +150,11 @@ def _pool(kind: str, n: int):
 def _stop_pool(pool) -> None:
     """Cancel what has not started and end a process pool's workers without waiting for their
     blocks (threads cannot be ended: a thread pool finishes its running blocks)."""
+    procs = list((getattr(pool, "_processes", None) or {}).values())  # shutdown forgets them
     pool.shutdown(wait=False, cancel_futures=True)
-    for proc in list((getattr(pool, "_processes", None) or {}).values()):
+    for proc in procs:
         proc.terminate()
-    for proc in list((getattr(pool, "_processes", None) or {}).values()):
+    for proc in procs:
         proc.join()
 
 
@@ -269,7 +270,7 @@ def _connect(distributed, address, n_workers):
                 processes=True,
                 host="127.0.0.1",
                 dashboard_address=None,
-                silence_logs=logging.ERROR,
+                silence_logs=logging.CRITICAL,  # task errors come back as results
             )
         client = distributed.Client(cluster or address, timeout=f"{CONNECT_TIMEOUT}s")
     except BaseException:
