@@ -21,7 +21,7 @@ import threading
 from multiprocessing import resource_tracker
 from multiprocessing import util as mp_util
 
-__all__ = ["pid_alive", "sigint_blocked", "end_child_processes"]
+__all__ = ["pid_alive", "sigint_blocked", "sigint_deferred", "end_child_processes"]
 
 
 def pid_alive(pid: int) -> bool:
@@ -48,8 +48,8 @@ def sigint_blocked():
     SIGINT that arrives meanwhile is not lost: it stays pending and is delivered (as
     :class:`KeyboardInterrupt` in the main thread) when the body ends.
 
-    The multiprocessing resource tracker is started first: starting it later, inside the body,
-    would unblock SIGINT in the thread that starts it.
+    The multiprocessing resource tracker is started first: starting it inside the body would
+    unblock SIGINT in the thread that starts it.
     """
     if not hasattr(signal, "pthread_sigmask"):
         yield
@@ -60,6 +60,27 @@ def sigint_blocked():
         yield
     finally:
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+@contextlib.contextmanager
+def sigint_deferred():
+    """Hold a Ctrl-C back until the ``with`` body ends, then raise it (:class:`KeyboardInterrupt`):
+    for a short write that would run on in another thread if the main thread were interrupted.
+    Only in the main thread with Python's handler in place; elsewhere a no-op."""
+    if (
+        threading.current_thread() is not threading.main_thread()
+        or signal.getsignal(signal.SIGINT) is not signal.default_int_handler
+    ):
+        yield
+        return
+    caught = []
+    signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    if caught:
+        raise KeyboardInterrupt
 
 
 def end_child_processes() -> None:

@@ -37,7 +37,7 @@ import warnings
 import numpy as np
 
 from ..files import replacing
-from ..processes import pid_alive
+from ..processes import pid_alive, sigint_deferred
 from ..validation import ParameterError
 from ._blocks import block_slices
 from ._definition import SweepDefinition, differences
@@ -121,7 +121,9 @@ class SweepStore:
                 )
             _remove_stale(path)
             with replacing(path, directory=True) as tmp:
-                _create(zarr.storage.LocalStore(tmp), definition, bshape)
+                # a Ctrl-C comes after zarr's writes (which run on in zarr's thread) have ended
+                with sigint_deferred():
+                    _create(zarr.storage.LocalStore(tmp), definition, bshape)
         lock = WriterLock(path, name).acquire()
         try:
             return cls(zarr.storage.LocalStore(path), definition, bshape, path, lock, name=name)
