@@ -194,3 +194,35 @@ def _restore_mpmath_precision():
         yield
     finally:
         mpmath.mp.prec = prec
+
+
+#: A scene of only the asymptotics section, on the paper's c, with the smallest scans (a few
+#: seconds): for the tests that interrupt or kill ``vmtruss run``.
+TINY_SCENE = """
+[scene]
+name = "tiny"
+description = "a scene of seconds, for the tests that interrupt vmtruss run"
+
+[dynamics]
+enabled = false
+
+[asymptotics]
+c_source = "paper"
+compare_truss = false
+gammas = [0.0]
+nphase = 2
+n_tau_i = 2
+digits = 15
+tau_end = 2.0
+
+[rod]
+enabled = false
+"""
+
+
+@pytest.fixture
+def tiny_scene(tmp_path):
+    """The path of :data:`TINY_SCENE`, written in ``tmp_path``."""
+    path = tmp_path / "tiny.toml"
+    path.write_text(TINY_SCENE)
+    return path

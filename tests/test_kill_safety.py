@@ -18,27 +18,6 @@ from truss.job import prepare_target
 
 pytestmark = pytest.mark.skipif(os.name != "posix", reason="SIGKILL and /proc are POSIX/Linux")
 
-# Only the asymptotics section, on the paper's c, with the smallest scans: a few seconds.
-TINY = """
-[scene]
-name = "tiny"
-description = "kill-safety test"
-
-[dynamics]
-enabled = false
-
-[asymptotics]
-c_source = "paper"
-compare_truss = false
-gammas = [0.0]
-nphase = 2
-n_tau_i = 2
-digits = 15
-tau_end = 2.0
-
-[rod]
-enabled = false
-"""
 
 _MAIN = "import sys; from truss.cli import main; sys.exit(main())"
 
@@ -86,9 +65,8 @@ def _leftovers(folder: pathlib.Path, name: str) -> list[str]:
     return sorted(p.name for p in folder.iterdir() if p.name.startswith(prefixes))
 
 
-def test_sigkill_while_replacing_keeps_old_or_new(tmp_path):
-    scene = tmp_path / "tiny.toml"
-    scene.write_text(TINY)
+def test_sigkill_while_replacing_keeps_old_or_new(tmp_path, tiny_scene):
+    scene = tiny_scene
     out = tmp_path / "res"
     _make_old(out)
     for delay in (0.5, 2.5):
@@ -136,9 +114,8 @@ sys.exit(main())
 
 
 @pytest.mark.parametrize("moment, expected", [("old-aside", "old"), ("new-in", "new")])
-def test_sigkill_between_the_renames(tmp_path, moment, expected):
-    scene = tmp_path / "tiny.toml"
-    scene.write_text(TINY)
+def test_sigkill_between_the_renames(tmp_path, tiny_scene, moment, expected):
+    scene = tiny_scene
     out = tmp_path / "res"
     _make_old(out)
     proc = _popen(_SELF_KILL, moment, "run", str(scene), "--out", str(out), cwd=tmp_path)

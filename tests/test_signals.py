@@ -30,27 +30,6 @@ TIMEOUT = 600
 #: How long the processes of an ended command may take to go (seconds); a hang guard too.
 SURVIVOR_GUARD = 60
 
-# Only the asymptotics section, at the smallest scans (as in test_kill_safety).
-TINY = """
-[scene]
-name = "tiny"
-description = "signal test"
-
-[dynamics]
-enabled = false
-
-[asymptotics]
-c_source = "paper"
-compare_truss = false
-gammas = [0.0]
-nphase = 2
-n_tau_i = 2
-digits = 15
-tau_end = 2.0
-
-[rod]
-enabled = false
-"""
 
 SMALL_SWEEP = ["sweep", "--rates", "0.1,0.2", "--nphase", "2"]
 #: A reference sweep on a pool of two worker processes, long enough to be interrupted.
@@ -200,9 +179,8 @@ def test_sigint_while_pool_workers_compute(tmp_path):
 
 
 @pytest.mark.parametrize("delay", [0.2, 1.5, 4.0])
-def test_sigint_during_run(tmp_path, delay):
-    scene = tmp_path / "tiny.toml"
-    scene.write_text(TINY)
+def test_sigint_during_run(tmp_path, tiny_scene, delay):
+    scene = tiny_scene
     cmd = Command(["run", str(scene), "--out", "res", "--quiet"], tmp_path)
     time.sleep(delay)  # any moment: the assertions hold at each
     cmd.interrupt()
